@@ -321,7 +321,7 @@ def test_power_is_induced_plus_profile_power(rotor, models, trims, name, label, 
     "models' radial quadrature: 12 Gauss-Legendre points over [0.12 R, R] on the piecewise-linear deck twist "
     "integrate the strip loads with an error equivalent to a collective offset of -0.035 deg (hover, -0.69 % thrust, "
     "+0.57 % torque), -0.042 deg (propeller lambda 0.5, -0.91 % thrust) and -0.046 deg (windmill lambda 0.8: thrust "
-    "-1008 N against -755 N converged); see the report of issue 3"))
+    "-1008 N against -755 N converged); correcting it changes the rigid calibration, which is kept for now"))
 @pytest.mark.parametrize("name", MODELS)
 @pytest.mark.parametrize("label, inflow, collective_deg", CONDITIONS)
 def test_strip_integral_equals_the_converged_quadrature(rotor, models, trims, name, label, inflow, collective_deg):
@@ -425,7 +425,7 @@ def test_windmill_trim_collective_gives_zero_bemt_torque(rotor, trims, name, inf
     "steady non-circulatory load at a coned (or bent) steady state: sim.aerodynamics adds pi rho b^2 (U omega_x - a_z) "
     "with omega_x = Omega sin(beta) and a_z the centripetal acceleration projected on the section normal; in steady "
     "rotation the normal relative velocity is constant, so the apparent-mass load is zero (the term w_x omega_y of the "
-    "spanwise flow is missing); see the report of issue 3"))
+    "spanwise flow is missing); correcting it changes the rigid calibration, which is kept for now"))
 @pytest.mark.parametrize("label, inflow, collective_deg", [("hover", 0.0, 10.0), ("propeller", 0.5, 40.0),
                                                            ("windmill", 0.8, 47.46)])
 def test_coned_rigid_rotor_steady_loads_are_strip_theory(rotor, models, label, inflow, collective_deg):

@@ -1,4 +1,4 @@
-"""Nonlinear time simulation of the elastic-blade residual (issue 4): measured convergence order of both schemes,
+"""Nonlinear time simulation of the elastic-blade residual: measured convergence order of both schemes,
 a large-amplitude response that leaves the linearised periodic system while a small one follows it, the clean stop
 at an amplitude limit (physical coordinates only) and a what-if change mid-run.
 
@@ -207,7 +207,10 @@ def test_what_if_change_keeps_the_coordinates(model):
     assert wing.modal_basis is trim.model.modal_basis
     blade = trim.model.with_parameters(changed_parameters(config, {"blade": {"property_scale": 2.0}}))
     assert np.array_equal(blade.modal_basis.shapes, shapes)
-    assert {name: value for name, _, value in blade.blade_tip_signals(q[None])} == pytest.approx(tip)
+    changed_tip = {name: value for name, _, value in blade.blade_tip_signals(q[None])}
+    assert changed_tip.keys() == tip.keys()
+    for name, value in changed_tip.items():
+        np.testing.assert_allclose(value, tip[name], rtol=1e-6, atol=1e-12, err_msg=name)
     ratio = blade.modal_basis.stiffness_terms / trim.model.modal_basis.stiffness_terms
     finite = np.abs(trim.model.modal_basis.stiffness_terms) > 1e-9 * np.abs(trim.model.modal_basis.stiffness_terms).max()
     assert np.allclose(ratio[finite], 2.0 / 1.5, rtol=1e-10)

@@ -1,4 +1,4 @@
-"""Floquet damping == damping identified from the nonlinear time response, elastic-blade model (issue 5).
+"""Floquet damping == damping identified from the nonlinear time response, elastic-blade model.
 
 The same cross-check as test_crosscheck_rigid.py (``sim.crosscheck``): at each inflow ratio the Floquet analysis of
 the linearised periodic system against ERA on once-per-revolution samples of the nonlinear RK4 simulation of the same
