@@ -322,7 +322,7 @@ def _critical_values(sweep: SweepResult, wall_time_seconds: float) -> CriticalVa
 
 def _timed_sweep(model, inflow_ratios: np.ndarray, model_name: str) -> tuple[SweepResult, CriticalValues]:
     start = time.perf_counter()
-    sweep = floquet_sweep(model, inflow_ratios, model_name=model_name)
+    sweep = floquet_sweep(model, inflow_ratios)
     return sweep, _critical_values(sweep, time.perf_counter() - start)
 
 

@@ -46,6 +46,7 @@ class IdentificationMethod(enum.Enum):
     """Which algorithm produced an :class:`IdentificationResult`."""
 
     ERA = "eigensystem_realisation"
+    CONTROL_ERA = "python_control_eigensystem_realisation"
     PRONY = "prony"
     MATRIX_PENCIL = "matrix_pencil"
 

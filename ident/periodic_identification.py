@@ -103,6 +103,17 @@ class FloquetComparison:
     frequency_tolerance: float
 
 
+def on_branch(exponent: complex, branch_frequency: float, rotor_angular_speed: float) -> complex:
+    """The member of ``exponent``'s harmonic family, Re(s) + i (+-Im(s) + k Omega), whose frequency is closest to
+    ``branch_frequency`` (rad/s): an identified pole put on a Floquet mode's frequency branch, so that the damping
+    ratios -Re(s)/|s| of the two are formed at the same frequency."""
+    candidates = []
+    for sign in (1.0, -1.0):
+        k = round((branch_frequency - sign * exponent.imag) / rotor_angular_speed)
+        candidates.append(complex(exponent.real, sign * exponent.imag + k * rotor_angular_speed))
+    return min(candidates, key=lambda s: abs(s.imag - branch_frequency))
+
+
 def _branch(identified_frequency: float, exponent: complex, rotor_speed: float):
     """(harmonic index, conjugate flag, branch frequency) of the family member nearest ``identified_frequency``."""
     direct = round((identified_frequency - exponent.imag) / rotor_speed)

@@ -73,15 +73,26 @@ def _read_embedded(name: str) -> tuple[dict, str]:
     return tomllib.loads(text), f"<embedded {name}>"
 
 
-def _read_file(path: Path) -> dict:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ConfigError(f"cannot read configuration file {path}: {error.strerror}") from None
+def _parse_text(text: str, source: str) -> dict:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise ConfigError(f"{path}: not valid TOML: {error}") from None
+        raise ConfigError(f"{source}: not valid TOML: {error}") from None
+
+
+def _read_file(path: Path) -> dict:
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise ConfigError(f"cannot read configuration file {path}: {error.strerror}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: not a TOML configuration: byte {error.start} is not UTF-8 text "
+                          "(a binary file, or a text file in another encoding: save it as UTF-8)") from None
+    if "\x00" in text:
+        raise ConfigError(f"{path}: not a TOML configuration: it holds NUL bytes (a binary file)")
+    return _parse_text(text, str(path))
 
 
 def load_config(path: str | Path | None = None, overrides: dict | None = None) -> LoadedConfig:
@@ -90,25 +101,39 @@ def load_config(path: str | Path | None = None, overrides: dict | None = None) -
     ``overrides`` uses the same keys as the TOML file (used by parametric studies, e.g.
     ``{"wing": {"torsion_stiffness_factor": 0.8}}``).
     """
-    user: dict = {}
-    source_user = None
-    if path is not None:
-        path = Path(path)
-        user = _read_file(path)
-        source_user = str(path)
+    if path is None:
+        return _load(None, None, Path.cwd(), overrides)
+    path = Path(path)
+    return _load(_read_file(path), str(path), path.resolve().parent, overrides)
+
+
+def load_config_text(text: str, source: str, overrides: dict | None = None) -> LoadedConfig:
+    """Load a configuration held as TOML text (a merged configuration stored in a recording or a result file);
+    ``source`` names it in the messages. Relative section-table paths are read from the working directory."""
+    return _load(_parse_text(text, source), source, Path.cwd(), overrides)
+
+
+def _load(user: dict | None, source_user: str | None, user_directory: Path, overrides: dict | None) -> LoadedConfig:
+    if user is not None:
         unknown = set(user) - _TOP_LEVEL_KEYS
         if unknown:
             raise ConfigError(
-                f"{path}: unknown key(s) {', '.join(sorted(unknown))}; allowed top-level keys are "
+                f"{source_user}: unknown key(s) {', '.join(sorted(unknown))}; allowed top-level keys are "
                 f"{', '.join(sorted(_TOP_LEVEL_KEYS))}"
             )
+        if not any(key in _GROUPS or key == "base" for key in user):
+            raise ConfigError(
+                f"{source_user}: the file sets no parameter (no [rotor], [blade], [wing] ... table): it would "
+                "silently reproduce its base configuration; give no --config for the baseline"
+            )
+    user = user or {}
     base_name = user.get("base", BASELINE_NAME)
     if not isinstance(base_name, str):
         raise ConfigError(f"{source_user}: 'base' must be the name of an embedded configuration")
     base, source_base = _read_embedded(base_name)
     raw_sources = [(base, source_base, Path(str(resources.files("sim") / "data")))]
     if source_user is not None:
-        raw_sources.append((user, source_user, Path(source_user).resolve().parent))
+        raw_sources.append((user, source_user, user_directory))
     if overrides:
         raw_sources.append((overrides, "<overrides>", Path.cwd()))
 
@@ -159,6 +184,18 @@ def load_config(path: str | Path | None = None, overrides: dict | None = None) -
     return LoadedConfig(parameters, _dump_toml(str(name), merged), sources)
 
 
+def parameter_spec(key: str) -> Spec:
+    """The ``Spec`` (quantity kind for units, check) of a configuration key ``"table.key"``; ConfigError if unknown."""
+    group, _, name = key.partition(".")
+    if group not in _GROUPS:
+        raise ConfigError(f"{key!r}: unknown table {group!r}; give table.key with a table of {', '.join(_GROUPS)}")
+    for f in dataclasses.fields(_GROUPS[group]):
+        if f.name == name:
+            return f.metadata["spec"]
+    allowed = ", ".join(sorted(f.name for f in dataclasses.fields(_GROUPS[group])))
+    raise ConfigError(f"{key!r}: unknown key of [{group}]; allowed: {allowed}")
+
+
 def _build_group(group: str, cls: type, values: dict, origin: dict) -> dict:
     hints = typing.get_type_hints(cls)
     built = {}
@@ -191,7 +228,7 @@ def _convert(value, hint, field_spec: Spec, key: str, source: str, unit_system: 
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError(f"{where} must be an integer, not {value!r}")
-        _check(float(value), field_spec.check, where)
+        _check(float(value), field_spec.check, where, value)
         return value
     if typing.get_origin(hint) is tuple:
         if not isinstance(value, list) or not value:
@@ -200,7 +237,7 @@ def _convert(value, hint, field_spec: Spec, key: str, source: str, unit_system: 
         return numbers
     if hint is float:
         number = _quantity(value, field_spec, where, unit_system)
-        _check(number, field_spec.check, where)
+        _check(number, field_spec.check, where, value)
         return number
     if hint is str:
         if not isinstance(value, str):
@@ -239,7 +276,8 @@ def _quantity(value, field_spec: Spec, where: str, unit_system: str | None) -> f
     )
 
 
-def _check(number: float, check: Check, where: str) -> None:
+def _check(number: float, check: Check, where: str, given) -> None:
+    """``number`` (SI) passes ``check``; the message shows the value as the file gave it (its own units)."""
     ok = {
         Check.ANY: True,
         Check.POSITIVE: number > 0.0,
@@ -248,7 +286,7 @@ def _check(number: float, check: Check, where: str) -> None:
         Check.UNIT_INTERVAL: 0.0 <= number <= 1.0,
     }[check]
     if not ok:
-        raise ConfigError(f"{where} is {number!r}; must be {check.value}")
+        raise ConfigError(f"{where} is {given!r}; must be {check.value}")
 
 
 _TABLE_COLUMNS = {
@@ -311,35 +349,47 @@ def _load_section_table(name: str, directory: Path, scale: float, source: str) -
     return SectionTable(**columns)
 
 
+def _blame(origin: dict, *keys: tuple[str, str]) -> str:
+    """The file(s) that set ``keys`` (group, key), the user's own first: a consistency error names the file whose
+    change caused it, not the baseline the other value came from."""
+    sources = []
+    for key in keys:
+        source = origin[key][0]
+        if source not in sources:
+            sources.append(source)
+    sources.sort(key=lambda s: s.startswith("<embedded"))
+    return " and ".join(sources)
+
+
 def _check_consistency(parameters: SystemParameters, origin: dict) -> None:
     rotor = parameters.rotor
     tip = rotor.rotational_speed * rotor.radius
     if abs(tip - rotor.tip_speed) > 0.005 * rotor.tip_speed:
         raise ConfigError(
-            f"{origin[('rotor', 'tip_speed')][0]}: 'rotor.tip_speed' {rotor.tip_speed:.4g} m/s disagrees with "
-            f"radius x rotational_speed = {tip:.4g} m/s by more than 0.5 %"
+            f"{_blame(origin, ('rotor', 'tip_speed'), ('rotor', 'radius'), ('rotor', 'rotational_speed'))}: "
+            f"'rotor.tip_speed' {rotor.tip_speed:.4g} m/s disagrees with rotor.radius x rotor.rotational_speed = "
+            f"{tip:.4g} m/s by more than 0.5 %: change them together"
         )
     if rotor.hub.value == "teetering" and rotor.blade_count != 2:
         raise ConfigError(
-            f"{origin[('rotor', 'hub')][0]}: a teetering hub needs rotor.blade_count = 2, not {rotor.blade_count}"
+            f"{_blame(origin, ('rotor', 'blade_count'), ('rotor', 'hub'))}: a teetering hub (rotor.hub) needs "
+            f"rotor.blade_count = 2, not {rotor.blade_count}; for more blades set rotor.hub = \"hingeless\""
         )
     rigid = parameters.rigid_blade
+    table_keys = (("rigid_blade", "lag_table_collective_deg"), ("rigid_blade", "lag_table_frequency_per_rev"))
     if len(rigid.lag_table_collective_deg) != len(rigid.lag_table_frequency_per_rev):
         raise ConfigError(
-            f"{origin[('rigid_blade', 'lag_table_frequency_per_rev')][0]}: rigid_blade.lag_table_collective_deg and "
+            f"{_blame(origin, *table_keys)}: rigid_blade.lag_table_collective_deg and "
             "rigid_blade.lag_table_frequency_per_rev must have the same length"
         )
     if np.any(np.diff(rigid.lag_table_collective_deg) <= 0):
-        raise ConfigError(
-            f"{origin[('rigid_blade', 'lag_table_collective_deg')][0]}: rigid_blade.lag_table_collective_deg must increase"
-        )
+        raise ConfigError(f"{_blame(origin, table_keys[0])}: rigid_blade.lag_table_collective_deg must increase")
     if min(rigid.lag_table_frequency_per_rev) <= 0:
-        raise ConfigError(
-            f"{origin[('rigid_blade', 'lag_table_frequency_per_rev')][0]}: lag frequencies must be positive"
-        )
+        raise ConfigError(f"{_blame(origin, table_keys[1])}: rigid_blade.lag_table_frequency_per_rev must be positive")
     if rigid.hinge_offset >= rotor.radius * rotor.root_cutout:
         raise ConfigError(
-            f"{origin[('rigid_blade', 'hinge_offset')][0]}: rigid_blade.hinge_offset must lie inside the root cut-out"
+            f"{_blame(origin, ('rigid_blade', 'hinge_offset'), ('rotor', 'radius'), ('rotor', 'root_cutout'))}: "
+            "rigid_blade.hinge_offset must lie inside the root cut-out (rotor.root_cutout x rotor.radius)"
         )
     try:  # the elastic blade's section data: the mass-centre offset must fit the assumed chordwise inertia
         xv15_section_properties(parameters)

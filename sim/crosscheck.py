@@ -35,7 +35,7 @@ import numpy as np
 
 from ident.era import EraParameters, era
 from ident.errors import IdentificationError
-from ident.periodic_identification import identify_from_once_per_revolution, match_to_floquet
+from ident.periodic_identification import identify_from_once_per_revolution, match_to_floquet, on_branch
 from sim.linearization import model_scales
 from sim.simulation import (
     InitialState,
@@ -95,16 +95,18 @@ class CrosscheckRow:
 
 @dataclass(frozen=True)
 class CrosscheckResult:
+    """The rows of every inflow ratio done; ``complete`` False when interrupted (the rows of the ratios done)."""
+
     rows: tuple[CrosscheckRow, ...]
     revolutions: float
     steps_per_revolution: int
+    complete: bool = True
 
 
 def crosscheck(
     model,
     inflow_ratios,
     *,
-    model_name: str = "rigid",
     labels=CROSSCHECK_LABELS,
     revolutions: float = 32.0,
     steps_per_revolution: int = 64,
@@ -113,32 +115,41 @@ def crosscheck(
 ) -> CrosscheckResult:
     """Floquet versus identification at each inflow ratio (see the module docstring)."""
     rows: list[CrosscheckRow] = []
+    model_name = model.name
     omega = model.parameters.rotor.rotational_speed
     previous = None
-    for k, ratio in enumerate(inflow_ratios):
-        # analysed in sequence so that labels stay continuous (through the torsion split in particular)
-        analysis = analyze_stability(model, float(ratio), previous=previous)
-        previous = analysis
-        modes = [analysis.mode(label) for label in labels]
-        initial = _initial_perturbation(analysis, modes, amplitude, revolutions)
-        settings = SimulationSettings(revolutions, steps_per_revolution, translation_limit=10.0, rotation_limit=3.0,
-                                      integrator=Integrator.RUNGE_KUTTA_4)
-        run = simulate(model, float(ratio), initial, settings, model_name=model_name)
-        # the same start without the modal perturbation: the reference trajectory the perturbation is measured from
-        zeros = np.zeros(model.dimension)
-        unperturbed = simulate(model, float(ratio), InitialState(zeros, zeros), settings, model_name=model_name)
-        count = min(len(run.time), len(unperturbed.time))
-        layout = model.layout
-        keep = [i for i, name in enumerate(layout.names) if name != "rotor_azimuth"]
-        scale = model_scales(model)
-        perturbation = (run.displacement[:count] - unperturbed.displacement[:count]) / scale
-        velocity = (run.velocity[:count] - unperturbed.velocity[:count]) / scale / omega
-        rows.extend(_full_rate_rows(model_name, ratio, modes, perturbation[:, keep], run.time[:count], omega))
-        once = np.concatenate([perturbation, velocity], axis=1)[::steps_per_revolution]
-        rows.extend(_once_per_rev_rows(model_name, ratio, modes, once, omega))
-        if progress is not None:
-            progress(k + 1, len(inflow_ratios), float(ratio))
-    return CrosscheckResult(tuple(rows), revolutions, steps_per_revolution)
+    complete = True
+    try:
+        for k, ratio in enumerate(inflow_ratios):
+            # analysed in sequence so that labels stay continuous (through the torsion split in particular)
+            analysis = analyze_stability(model, float(ratio), previous=previous)
+            previous = analysis
+            modes = [analysis.mode(label) for label in labels]
+            initial = _initial_perturbation(analysis, modes, amplitude, revolutions)
+            settings = SimulationSettings(revolutions, steps_per_revolution, translation_limit=10.0, rotation_limit=3.0,
+                                          integrator=Integrator.RUNGE_KUTTA_4)
+            run = simulate(model, float(ratio), initial, settings)
+            if not run.complete:
+                raise KeyboardInterrupt
+            # the same start without the modal perturbation: the reference trajectory the perturbation is measured from
+            zeros = np.zeros(model.dimension)
+            unperturbed = simulate(model, float(ratio), InitialState(zeros, zeros), settings)
+            if not unperturbed.complete:
+                raise KeyboardInterrupt
+            count = min(len(run.time), len(unperturbed.time))
+            layout = model.layout
+            keep = [i for i, name in enumerate(layout.names) if name != "rotor_azimuth"]
+            scale = model_scales(model)
+            perturbation = (run.displacement[:count] - unperturbed.displacement[:count]) / scale
+            velocity = (run.velocity[:count] - unperturbed.velocity[:count]) / scale / omega
+            rows.extend(_full_rate_rows(model_name, ratio, modes, perturbation[:, keep], run.time[:count], omega))
+            once = np.concatenate([perturbation, velocity], axis=1)[::steps_per_revolution]
+            rows.extend(_once_per_rev_rows(model_name, ratio, modes, once, omega))
+            if progress is not None:
+                progress(k + 1, len(inflow_ratios), float(ratio))
+    except KeyboardInterrupt:  # keep the rows of the inflow ratios done
+        complete = False
+    return CrosscheckResult(tuple(rows), revolutions, steps_per_revolution, complete)
 
 
 def _initial_perturbation(analysis, modes: list[StabilityMode], amplitude: float, revolutions: float) -> InitialState:
@@ -167,20 +178,15 @@ def _initial_perturbation(analysis, modes: list[StabilityMode], amplitude: float
     return InitialState(state[:n], state[n:])
 
 
-def _on_branch(exponent: complex, branch_frequency: float, omega: float) -> complex:
-    """The member of exponent's harmonic family (+-Im + k Omega) closest to ``branch_frequency`` (rad/s)."""
-    candidates = []
-    for sign in (1.0, -1.0):
-        k = round((branch_frequency - sign * exponent.imag) / omega)
-        candidates.append(complex(exponent.real, sign * exponent.imag + k * omega))
-    return min(candidates, key=lambda s: abs(s.imag - branch_frequency))
-
-
-def _row(model_name, ratio, mode: StabilityMode, method: str, identified: complex | None, omega: float, note: str):
+def comparison_row(model_name: str, ratio: float, mode: StabilityMode, method: str, identified: complex | None,
+                   omega: float, note: str) -> CrosscheckRow:
+    """The row comparing Floquet ``mode`` with the ``identified`` exponent (1/s, any member of its harmonic family;
+    None: not identified, ``note`` says why): the identified exponent is moved onto the Floquet mode's frequency
+    branch before its damping ratio is formed, so both sides compare like with like."""
     if identified is None:
         return CrosscheckRow(model_name, float(ratio), mode.label, method, mode.damping_ratio, None,
                              mode.frequency_per_rev, None, mode.real_part_per_rev, None, note)
-    exponent = _on_branch(identified, mode.exponent.imag, omega)
+    exponent = on_branch(identified, mode.exponent.imag, omega)
     magnitude = abs(exponent)
     damping = -exponent.real / magnitude if magnitude > 0 else 0.0
     return CrosscheckRow(model_name, float(ratio), mode.label, method, mode.damping_ratio, float(damping),
@@ -198,16 +204,16 @@ def _full_rate_rows(model_name, ratio, modes, signals, times, omega):
     try:
         result = era(signals[::every], dt, EraParameters(order=60, n_block_rows=30))
     except IdentificationError as error:
-        return [_row(model_name, ratio, m, "era", None, omega, f"ERA failed: {error}") for m in modes]
+        return [comparison_row(model_name, ratio, m, "era", None, omega, f"ERA failed: {error}") for m in modes]
     rows = []
     for mode in modes:
         comparison = match_to_floquet(result, [mode.exponent], omega)
         if not comparison.matches:
-            rows.append(_row(model_name, ratio, mode, "era", None, omega,
+            rows.append(comparison_row(model_name, ratio, mode, "era", None, omega,
                              "no identified pole within 1 % of Omega of the mode's harmonic family"))
             continue
         match = comparison.matches[0]
-        rows.append(_row(model_name, ratio, mode, "era", match.identified_mode.continuous_eigenvalue, omega,
+        rows.append(comparison_row(model_name, ratio, mode, "era", match.identified_mode.continuous_eigenvalue, omega,
                          f"harmonic {match.harmonic_index}, {match.n_family_members} family member(s), "
                          f"order {result.model_order}"))
     return rows
@@ -218,7 +224,7 @@ def _once_per_rev_rows(model_name, ratio, modes, samples, omega):
         order = min(24, 2 * ((len(samples) - 3) // 2))
         identified = identify_from_once_per_revolution(samples, omega, EraParameters(order=order, n_block_rows=2))
     except IdentificationError as error:
-        return [_row(model_name, ratio, m, "era_once_per_rev", None, omega, f"ERA failed: {error}") for m in modes]
+        return [comparison_row(model_name, ratio, m, "era_once_per_rev", None, omega, f"ERA failed: {error}") for m in modes]
     multipliers = np.asarray(identified.floquet_multipliers)
     period = 2.0 * math.pi / omega
     rows = []
@@ -226,10 +232,10 @@ def _once_per_rev_rows(model_name, ratio, modes, samples, omega):
         distance = np.abs(multipliers - mode.multiplier)
         nearest = int(np.argmin(distance))
         if distance[nearest] > 0.05 * max(abs(mode.multiplier), 1e-12):
-            rows.append(_row(model_name, ratio, mode, "era_once_per_rev", None, omega,
+            rows.append(comparison_row(model_name, ratio, mode, "era_once_per_rev", None, omega,
                              f"no identified multiplier within 5 % of {mode.multiplier:.4f}"))
             continue
         exponent = complex(np.log(multipliers[nearest]) / period)
-        rows.append(_row(model_name, ratio, mode, "era_once_per_rev", exponent, omega,
+        rows.append(comparison_row(model_name, ratio, mode, "era_once_per_rev", exponent, omega,
                          f"multiplier {multipliers[nearest]:.5f} vs Floquet {mode.multiplier:.5f}"))
     return rows

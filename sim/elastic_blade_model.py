@@ -93,6 +93,7 @@ from sim.beam_element import (
     gauss_legendre_on_interval,
     shape_functions,
 )
+from sim.caveats import Caveat
 from sim.dofs import DofKind, DofLayout, elastic_blade_layout
 from sim.errors import WhirlflutterError
 from sim.frames import hub_rotating
@@ -113,7 +114,15 @@ from sim.rotating_beam import (
     xv15_blade_mesh,
     xv15_section_properties,
 )
-from sim.system_parts import LayoutIndices, rigid_body_rotation_forces, section_aerodynamics, wing_line, wing_parts, wing_tip_motion
+from sim.system_parts import (
+    LayoutIndices,
+    mach_limit_caveat,
+    rigid_body_rotation_forces,
+    section_aerodynamics,
+    wing_line,
+    wing_parts,
+    wing_tip_motion,
+)
 
 XV15_BLADE_CHORD = 14.0 * 0.0254  # [m], reference/README.md: the deck's blade; its offsets scale with the chord
 DEFAULT_MODE_COUNT = 5  # paper IV: five modes, three mainly flap-lag and two mainly torsion
@@ -629,6 +638,8 @@ class _SharedData:
 class ElasticBladeModel:
     """Residual of the elastic-blade proprotor/pylon/wing system at one operating point (batched, vectorised)."""
 
+    name = "elastic"
+
     def __init__(self, parameters: SystemParameters, operating_point: OperatingPoint, *, vacuum: bool = False,
                  mode_count: int = DEFAULT_MODE_COUNT, torsion_mode_count: int = DEFAULT_TORSION_MODE_COUNT,
                  element_count: int = DEFAULT_ELEMENT_COUNT,
@@ -692,6 +703,14 @@ class ElasticBladeModel:
     @property
     def modal_basis(self) -> BladeModalBasis:
         return self._basis
+
+    def operating_point_caveats(self) -> tuple[Caveat, ...]:
+        """Inputs held at the edge of their range at this operating point: the Mach correction at ``air.mach_limit``."""
+        if self.vacuum:
+            return ()
+        mach = mach_limit_caveat(self.parameters, self.operating_point.inflow_ratio,
+                                 self.operating_point.induced_velocity)
+        return () if mach is None else (mach,)
 
     @property
     def wing_structure(self) -> tuple[np.ndarray, np.ndarray]:

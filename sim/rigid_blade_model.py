@@ -27,11 +27,13 @@ import numpy as np
 
 from sim import jets
 from sim.aerodynamics import SectionAerodynamics
+from sim.caveats import Caveat, CaveatKind
 from sim.dofs import DofKind, DofLayout, rigid_blade_layout
 from sim.frames import hub_rotating
 from sim.parameters import HubType, SystemParameters
 from sim.system_parts import (
     LayoutIndices,
+    mach_limit_caveat,
     rigid_body_rotation_forces,
     section_aerodynamics,
     wing_line,
@@ -112,6 +114,8 @@ class RigidBladeProperties:
 class RigidBladeModel:
     """Residual of the rigid-blade proprotor/pylon/wing system at one operating point (batched, vectorised)."""
 
+    name = "rigid"
+
     def __init__(self, parameters: SystemParameters, operating_point: OperatingPoint, *, vacuum: bool = False,
                  _shared=None):
         """``vacuum=True`` removes all airloads (rotor and wing): in-vacuo frequencies, energy checks."""
@@ -160,6 +164,25 @@ class RigidBladeModel:
     def wing_structure(self) -> tuple[np.ndarray, np.ndarray]:
         """(mass, stiffness) on the six tip DOFs for the in-vacuo, non-rotating wing modes (rotor as a rigid lump)."""
         return self._shared.lumped_wing_mass, self._shared.wing.stiffness
+
+    def operating_point_caveats(self) -> tuple[Caveat, ...]:
+        """Inputs held at the edge of their range at this operating point: the lag-frequency table read beyond its
+        collectives (``np.interp`` holds the end value), the Mach correction held at ``air.mach_limit``."""
+        caveats = []
+        table = self.parameters.rigid_blade.lag_table_collective_deg
+        collective_deg = math.degrees(self.operating_point.collective)
+        if not table[0] <= collective_deg <= table[-1]:
+            caveats.append(Caveat(
+                CaveatKind.EXTRAPOLATED, "lag frequency table",
+                f"collective {collective_deg:.2f} deg lies outside rigid_blade.lag_table_collective_deg "
+                f"[{table[0]:g}, {table[-1]:g}] deg; the lag frequency is held at the table's end value "
+                f"{self.lag_frequency_per_rev:.4g}/rev: extend the table", self.operating_point.inflow_ratio))
+        if not self.vacuum:
+            mach = mach_limit_caveat(self.parameters, self.operating_point.inflow_ratio,
+                                     self.operating_point.induced_velocity)
+            if mach is not None:
+                caveats.append(mach)
+        return tuple(caveats)
 
     @property
     def blade_flap_inertia_about_hinge(self) -> float:

@@ -21,7 +21,7 @@ from typing import Callable
 
 import numpy as np
 
-from sim.config import load_config
+from sim.config import load_config, load_config_text
 from sim.errors import SimulationError
 from sim.explicit_runge_kutta import ClassicalRungeKutta4
 from sim.generalized_alpha import GeneralizedAlpha
@@ -171,6 +171,11 @@ class SimulationResult:
         return self.displacement - self.trim.displacement
 
     @property
+    def complete(self) -> bool:
+        """False when the run was interrupted (SIGINT/SIGTERM) before its end; an amplitude limit is a clean end."""
+        return self.stop_reason is not StopReason.INTERRUPTED
+
+    @property
     def revolution(self) -> np.ndarray:
         return self.time * self.trim.model.parameters.rotor.rotational_speed / (2.0 * math.pi)
 
@@ -293,7 +298,6 @@ def simulate(
     settings: SimulationSettings,
     *,
     changes: tuple[ParameterChange, ...] = (),
-    model_name: str = "rigid",
     config_toml: str = "",
     progress: Callable[[int, int], None] | None = None,
     critical_inflow_ratios: dict[str, float] | None = None,
@@ -352,6 +356,12 @@ def simulate(
         raise SimulationError(f"unknown perturbation {perturbation!r}")
 
     changed_models = []
+    for change in changes:
+        if not 0.0 <= change.time_revolutions < step_count / settings.steps_per_revolution:
+            raise SimulationError(
+                f"the what-if change at revolution {change.time_revolutions:g} ({change.description or change.overrides})"
+                f" is outside the run of {step_count / settings.steps_per_revolution:g} revolutions: it would never "
+                "be applied; change its revolution or run longer")
     for change in sorted(changes, key=lambda c: c.time_revolutions):
         parameters = changed_parameters(config_toml, change.overrides)
         changed = trim.model.with_parameters(parameters)  # same coordinates (the elastic modes are kept)
@@ -401,13 +411,13 @@ def simulate(
     if history.stop_reason is StopReason.STOP_CONDITION:
         events.append(SimulationEvent(last, EventType.AMPLITUDE_LIMIT, history.stop_message))
     elif history.stop_reason is StopReason.INTERRUPTED:
-        events.append(SimulationEvent(last, EventType.INTERRUPTED, "interrupted by the user (Ctrl-C)"))
+        events.append(SimulationEvent(last, EventType.INTERRUPTED, history.stop_message))
     elif history.stop_reason is not StopReason.COMPLETED:
         events.append(SimulationEvent(last, EventType.INFO, f"stopped: {history.stop_message}"))
     events = [e for e in events if e.time <= last + 1e-12]
     points = [system.model_at(float(t)).operating_point for t in history.time]
     return SimulationResult(
-        model_name=model_name,
+        model_name=model.name,
         time=np.array(history.time),
         displacement=np.array(history.displacement),
         velocity=np.array(history.velocity),
@@ -441,15 +451,9 @@ def static_wing_deflection(trim: TrimResult) -> np.ndarray:
 
 def changed_parameters(config_toml: str, overrides: dict):
     """The run's parameters (its merged TOML; the baseline when empty) with ``overrides`` applied."""
-    import tempfile
-    from pathlib import Path
-
     if not config_toml:
         return load_config(overrides=overrides).parameters
-    with tempfile.TemporaryDirectory() as directory:
-        path = Path(directory) / "run.toml"
-        path.write_text(config_toml, encoding="utf-8")
-        return load_config(path, overrides=overrides).parameters
+    return load_config_text(config_toml, "<the run's configuration>", overrides=overrides).parameters
 
 
 def _constant_schedule(trim: TrimResult):

@@ -22,6 +22,8 @@ from scipy.optimize import linear_sum_assignment
 from ident.floquet import FloquetResult, floquet
 from ident.mode_tracking import modal_assurance_criterion
 from ident.periodic_matrix import PeriodicMatrix
+from sim.caveats import Caveat, CaveatKind
+from sim.errors import ModeNotFoundError
 from sim.linearization import DEFAULT_AZIMUTH_SAMPLES, linearize
 from sim.mode_labels import LABEL_NAMES, label_groups, participation
 from sim.trim import TrimResult, trim_windmill
@@ -64,12 +66,15 @@ class StabilityResult:
     modes: tuple[StabilityMode, ...]
     group_labels: tuple[str, ...]
     residual_evaluations: int
+    caveats: tuple[Caveat, ...] = ()
+    """The trim's caveats and the Floquet analysis's (monodromy not converged, defective multipliers)."""
 
     def mode(self, label: str) -> StabilityMode:
         for mode in self.modes:
             if mode.label == label:
                 return mode
-        raise KeyError(f"no mode labelled {label!r} at inflow ratio {self.inflow_ratio}")
+        raise ModeNotFoundError(f"no mode labelled {label!r} at inflow ratio {self.inflow_ratio:.6g}; modes there: "
+                                f"{', '.join(m.label for m in self.modes)}")
 
 
 def analyze_stability(
@@ -99,9 +104,27 @@ def analyze_stability(
     periodic = PeriodicMatrix.from_samples(system.state_matrices, system.period)
     result = floquet(periodic, system.period, tolerance=floquet_tolerance, harmonic_weights=weights)
     modes = _name_modes(result, groups, n, trim.model.parameters.rotor.rotational_speed, previous)
+    caveats = tuple(c.at(inflow_ratio) for c in trim.caveats) + _floquet_caveats(result, modes, inflow_ratio)
     return StabilityResult(
-        inflow_ratio, trim, result, modes, tuple(g.label for g in groups), system.residual_evaluations
+        inflow_ratio, trim, result, modes, tuple(g.label for g in groups), system.residual_evaluations, caveats
     )
+
+
+def _floquet_caveats(result: FloquetResult, modes, inflow_ratio: float) -> tuple[Caveat, ...]:
+    caveats = []
+    if not result.converged:
+        caveats.append(Caveat(
+            CaveatKind.NOT_CONVERGED, "Floquet monodromy",
+            f"the multipliers' error estimate {result.error_estimate:.2g} stayed above the tolerance at "
+            f"{result.steps} steps per revolution; the exponents may be inaccurate", inflow_ratio))
+    defective = [m.label for m in modes if bool(result.is_defective[m.floquet_index])]
+    if defective:
+        caveats.append(Caveat(
+            CaveatKind.DEFECTIVE, "Floquet multipliers",
+            f"the multipliers of {', '.join(defective)} are numerically part of a Jordan block (two modes "
+            "coalescing, e.g. at the onset of a 1/rev split): their eigenvectors and names are unreliable there",
+            inflow_ratio))
+    return tuple(caveats)
 
 
 def _name_modes(result: FloquetResult, groups, n: int, omega: float, previous: StabilityResult | None):

@@ -16,10 +16,16 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from sim.errors import WhirlflutterError
+from sim.caveats import Caveat, CaveatKind
+from sim.errors import ModeNotFoundError, WhirlflutterError
 from sim.stability import StabilityResult, analyze_stability, critical_crossing
 
 CRITICAL_TOLERANCE = 1e-4  # on the inflow ratio
+CONTINUATION_START = 0.05
+"""Mode names come from the continuation from low inflow: a sweep (or a one-point analysis) that starts higher is
+preceded by unreported points from here up, every ``CONTINUATION_STEP``, so that its first point is named as the
+sweep from ``CONTINUATION_START`` names it."""
+CONTINUATION_STEP = 0.05
 EXCLUDED_FROM_CRITICAL = ("rotor_azimuth",)  # neutral by construction (free rotor)
 
 
@@ -38,12 +44,43 @@ class ModeCurve:
 
 @dataclass(frozen=True)
 class CriticalInflow:
-    """Critical inflow ratio of a mode (None: stable over the sweep) and its kind of instability."""
+    """Critical inflow ratio of a mode (None: stable over the sweep) and its kind of instability.
+
+    ``refined``: the value is the root of the real part found by Brent's method to ``CRITICAL_TOLERANCE``; False
+    where it is the grid point of the first unstable sample (refinement not asked for, interrupted, or the bracket
+    did not hold one crossing of one mode: then the sweep carries a NOT_REFINED caveat saying why).
+    ``unstable_from_start``: the mode is already unstable at the first inflow ratio of the sweep, so its boundary lies
+    below the range (``inflow_ratio`` then holds the first crossing after a return to stability, or None);
+    ``frequency_per_rev``/``real_multiplier`` are those at the first unstable point."""
 
     label: str
     inflow_ratio: float | None
     frequency_per_rev: float | None
     real_multiplier: bool
+    refined: bool = False
+    unstable_from_start: bool = False
+
+    @property
+    def unstable(self) -> bool:
+        """Whether the mode is unstable anywhere in the sweep's range."""
+        return self.inflow_ratio is not None or self.unstable_from_start
+
+    @property
+    def kind(self) -> str | None:
+        """``"divergence"`` (real multiplier: the mode is locked to k/2 per rev and grows without oscillating in the
+        rotating frame, e.g. the paper's 1/rev torsion divergence), ``"flutter"`` (a complex pair: oscillatory), or
+        None where the mode is stable over the sweep."""
+        if not self.unstable:
+            return None
+        return "divergence" if self.real_multiplier else "flutter"
+
+    def describe(self) -> str:
+        """``"flutter at 0.539/rev"``, ``"1/rev divergence"``, ``"stable"`` ..."""
+        if not self.unstable:
+            return "stable"
+        if self.real_multiplier:
+            return f"{self.frequency_per_rev:.3g}/rev divergence"
+        return f"flutter at {self.frequency_per_rev:.3f}/rev"
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,26 +92,34 @@ class SweepResult:
     critical: tuple[CriticalInflow, ...]
     complete: bool
     residual_evaluations: int
+    caveats: tuple[Caveat, ...] = ()
+    """Every point's caveats (trim, Floquet) and the refinements that fell back (``sim.caveats``)."""
 
     def curve(self, label: str) -> ModeCurve:
         for curve in self.modes:
             if curve.label == label:
                 return curve
-        raise KeyError(f"no mode {label!r} in the sweep; modes: {', '.join(c.label for c in self.modes)}")
+        raise ModeNotFoundError(f"no mode {label!r} in the {self.model}-blade sweep; modes: "
+                                f"{', '.join(c.label for c in self.modes)}")
 
-    def critical_inflow_ratio(self, label: str) -> float | None:
+    def critical_entry(self, label: str) -> CriticalInflow:
         for entry in self.critical:
             if entry.label == label:
-                return entry.inflow_ratio
-        raise KeyError(label)
+                return entry
+        raise ModeNotFoundError(f"no critical inflow ratio of mode {label!r} in the {self.model}-blade sweep; "
+                                f"modes with one: {', '.join(c.label for c in self.critical)}")
+
+    def critical_inflow_ratio(self, label: str) -> float | None:
+        return self.critical_entry(label).inflow_ratio
 
 
-def parse_inflow_range(text: str) -> np.ndarray:
-    """``"start:stop:step"`` (stop included) or a comma-separated list -> inflow ratios."""
+def parse_number_range(text: str, *, option: str) -> np.ndarray:
+    """``"start:stop:step"`` (stop included, positive step) or a comma-separated list -> finite numbers, in the order
+    given (no repeats). ``option`` names the command-line option in the messages."""
     try:
         if ":" in text:
             start, stop, step = (float(v) for v in text.split(":"))
-            if step <= 0 or stop < start:
+            if not step > 0 or stop < start:
                 raise ValueError
             count = int(math.floor((stop - start) / step + 1e-9)) + 1
             values = start + step * np.arange(count)
@@ -82,18 +127,30 @@ def parse_inflow_range(text: str) -> np.ndarray:
             values = np.array([float(v) for v in text.split(",")])
     except ValueError:
         raise WhirlflutterError(
-            f"inflow range {text!r} is not 'start:stop:step' (positive step, stop >= start) or a list 'a,b,c'"
+            f"{option} {text!r} is not 'start:stop:step' (positive step, stop >= start) or a list 'a,b,c'"
         ) from None
-    if not np.all(np.isfinite(values)) or np.any(values <= 0.0):
-        raise WhirlflutterError(f"inflow ratios must be positive and finite, got {text!r}")
-    return np.round(values, 12)
+    if values.size == 0 or not np.all(np.isfinite(values)):
+        raise WhirlflutterError(f"{option} {text!r}: every value must be a finite number")
+    values = np.round(values, 12)
+    if len(np.unique(values)) != len(values):
+        raise WhirlflutterError(f"{option} {text!r}: a value is given more than once")
+    return values
+
+
+def parse_inflow_range(text: str, *, option: str = "--inflow") -> np.ndarray:
+    """Inflow ratios from ``"start:stop:step"`` (stop included) or ``"a,b,c"``: positive, finite, ascending."""
+    values = parse_number_range(text, option=option)
+    if np.any(values <= 0.0):
+        raise WhirlflutterError(f"{option} {text!r}: inflow ratios must be positive")
+    if np.any(np.diff(values) <= 0.0):
+        raise WhirlflutterError(f"{option} {text!r}: inflow ratios must be given in ascending order")
+    return values
 
 
 def floquet_sweep(
     model,
     inflow_ratios,
     *,
-    model_name: str = "rigid",
     progress: Callable[[int, int, float], None] | None = None,
     refine_critical: bool = True,
     analysis: Callable = analyze_stability,
@@ -109,7 +166,7 @@ def floquet_sweep(
         raise WhirlflutterError("inflow ratios of a sweep must be a non-empty ascending list")
     points: list[StabilityResult] = []
     complete = True
-    previous = None
+    previous = continuation_point(model, float(ratios[0]), analysis)
     try:
         for k, ratio in enumerate(ratios):
             collective = None if previous is None else previous.trim.collective
@@ -125,32 +182,63 @@ def floquet_sweep(
     done = ratios[: len(points)]
     curves = _curves(points)
     critical = []
+    caveats = [c for p in points for c in p.caveats]
     evaluations = sum(p.residual_evaluations for p in points)
     for curve in curves:
         if curve.label in EXCLUDED_FROM_CRITICAL:
             continue
         k = critical_crossing(curve.real_part_per_rev)
+        from_start = bool(curve.real_part_per_rev[0] > 0.0)
         if k is None:
-            critical.append(CriticalInflow(curve.label, None, None, False))
+            if from_start:
+                critical.append(CriticalInflow(curve.label, None, float(curve.frequency_per_rev[0]),
+                                               bool(curve.real_multiplier[0]), unstable_from_start=True))
+            else:
+                critical.append(CriticalInflow(curve.label, None, None, False))
             continue
-        value = float(done[k])
+        value, refined = float(done[k]), False
         if refine_critical and complete:
             try:
-                value = _refine(model, curve.label, points[k - 1], points[k], analysis)
+                value, refined, reason = _refine(model, curve.label, points[k - 1], points[k], analysis)
+                if not refined:
+                    caveats.append(Caveat(CaveatKind.NOT_REFINED, f"critical inflow ratio of {curve.label}",
+                                          reason, value))
             except KeyboardInterrupt:  # keep the grid value and what was computed
                 complete = False
-        critical.append(
-            CriticalInflow(curve.label, value, float(curve.frequency_per_rev[k]), bool(curve.real_multiplier[k]))
-        )
+        first = 0 if from_start else k
+        critical.append(CriticalInflow(curve.label, value, float(curve.frequency_per_rev[first]),
+                                       bool(curve.real_multiplier[first]), refined, from_start))
     return SweepResult(
-        model_name,
+        model.name,
         done,
         np.array([p.trim.collective for p in points]),
         curves,
         tuple(critical),
         complete,
         evaluations,
+        tuple(caveats),
     )
+
+
+def continuation_point(model, inflow_ratio: float, analysis: Callable = analyze_stability) -> StabilityResult | None:
+    """The analysis at the last continuation point below ``inflow_ratio`` (from ``CONTINUATION_START`` in steps of
+    ``CONTINUATION_STEP``), continued point by point so that its names follow the modes from low inflow; None when
+    ``inflow_ratio`` is at the start. Pass it as ``previous`` to name the modes at ``inflow_ratio`` the same way."""
+    previous = None
+    ratio = CONTINUATION_START
+    while ratio < inflow_ratio - 0.5 * CONTINUATION_STEP:
+        previous = analysis(model, ratio, initial_collective=None if previous is None else previous.trim.collective,
+                            previous=previous)
+        ratio = round(ratio + CONTINUATION_STEP, 12)
+    return previous
+
+
+def analyze_by_continuation(model, inflow_ratio: float, analysis: Callable = analyze_stability) -> StabilityResult:
+    """The stability analysis at one inflow ratio with its modes named as the continuation from low inflow names
+    them (``continuation_point``), not by participation at that point alone."""
+    previous = continuation_point(model, inflow_ratio, analysis)
+    return analysis(model, inflow_ratio, initial_collective=None if previous is None else previous.trim.collective,
+                    previous=previous)
 
 
 def _curves(points: list[StabilityResult]) -> tuple[ModeCurve, ...]:
@@ -181,7 +269,10 @@ def _curves(points: list[StabilityResult]) -> tuple[ModeCurve, ...]:
     return tuple(curves)
 
 
-def _refine(model, label: str, before: StabilityResult, after: StabilityResult, analysis) -> float:
+def _refine(model, label: str, before: StabilityResult, after: StabilityResult, analysis) -> tuple[float, bool, str]:
+    """(critical inflow ratio, refined, why not): Brent's method on Re(s)/Omega of ``label`` between the bracketing
+    points; the grid point ``after`` where the mode is not found inside the bracket or the bracket holds no sign
+    change of one mode (its identity changed)."""
     def real_part(ratio: float) -> float:
         if ratio == before.inflow_ratio:
             return before.mode(label).real_part_per_rev
@@ -191,7 +282,8 @@ def _refine(model, label: str, before: StabilityResult, after: StabilityResult, 
         return result.mode(label).real_part_per_rev
 
     try:
-        return float(brentq(real_part, before.inflow_ratio, after.inflow_ratio, xtol=CRITICAL_TOLERANCE))
-    except (ValueError, KeyError):
-        # the mode's identity changes inside the bracket: report the grid point where it was first unstable
-        return float(after.inflow_ratio)
+        return float(brentq(real_part, before.inflow_ratio, after.inflow_ratio, xtol=CRITICAL_TOLERANCE)), True, ""
+    except (ValueError, ModeNotFoundError) as error:
+        return float(after.inflow_ratio), False, (
+            f"the refinement between inflow ratios {before.inflow_ratio:.6g} and {after.inflow_ratio:.6g} failed "
+            f"({error}); the first unstable grid point is reported")

@@ -3,12 +3,14 @@ aerodynamics (one implementation, used by ``sim.rigid_blade_model`` and ``sim.el
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from sim import jets
 from sim.aerodynamics import SectionAerodynamics
+from sim.caveats import Caveat, CaveatKind
 from sim.frames import wing_tip_rotation
 from sim.parameters import SystemParameters
 from sim.wing import CondensedWing, modal_damping_matrix, rigid_body_mass_matrix
@@ -50,6 +52,24 @@ def section_aerodynamics(parameters: SystemParameters) -> SectionAerodynamics:
         mach_correction=parameters.air.mach_correction,
         mach_limit=parameters.air.mach_limit,
     )
+
+
+def mach_limit_caveat(parameters: SystemParameters, inflow_ratio: float, induced_velocity: float) -> Caveat | None:
+    """A CLAMPED caveat where the blade sections outboard of some radius run faster than ``air.mach_limit``, so that
+    their Prandtl-Glauert factor is held at the limit's: section speed U(r) = sqrt((Omega r)^2 + (V + v_i)^2)."""
+    rotor = parameters.rotor
+    limit_speed = parameters.air.mach_limit * parameters.air.speed_of_sound
+    axial = parameters.flight_speed(inflow_ratio) + induced_velocity
+    tip_speed = math.hypot(rotor.rotational_speed * rotor.radius, axial)
+    if tip_speed <= limit_speed:
+        return None
+    inboard = math.sqrt(max(limit_speed**2 - axial**2, 0.0)) / rotor.rotational_speed
+    return Caveat(
+        CaveatKind.CLAMPED, "Mach correction",
+        f"the section Mach number passes air.mach_limit = {parameters.air.mach_limit:g} outboard of "
+        f"r/R = {inboard / rotor.radius:.3f} (tip Mach {tip_speed / parameters.air.speed_of_sound:.3f}); the "
+        "Prandtl-Glauert factor is held at the limit's value there",
+        inflow_ratio)
 
 
 @dataclass(frozen=True, eq=False)

@@ -36,7 +36,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import scipy.linalg
 
-from sim.errors import SimulationError
+from sim.errors import SimulationError, interruption_name
 
 #: Relative size of the finite-difference perturbation of displacement and velocity, ε^(1/3) of float64 (the step
 #: that balances truncation O(h²) and rounding O(ε/h) of a central difference: Jacobian error ≈ ε^(2/3) ≈ 4e-11).
@@ -619,9 +619,10 @@ def march(
                     break
             if progress is not None and (step_index % progress_interval == 0 or step_index == step_count):
                 progress(step_index, step_count)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interruption:
         stop_reason = StopReason.INTERRUPTED
-        stop_message = f"interrupted after {stepper.committed[0]} of {step_count} steps"
+        stop_message = (f"interrupted by {interruption_name(interruption)} after {stepper.committed[0]} of "
+                        f"{step_count} steps")
     except StepFailure as failure:
         if stepper.committed[0] == 0:
             raise SimulationError(f"the first step failed: {failure.message}") from None

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.caveats import Caveat, CaveatKind
 from sim.errors import TrimError
 from sim.parameters import InducedInflow
 from sim.rigid_blade_model import OperatingPoint
@@ -39,6 +40,8 @@ class TrimResult:
     torque: float
     newton_iterations: int
     residual_norm: float
+    caveats: tuple[Caveat, ...] = ()
+    """Where the trim is less than a converged solution of its own equations (see ``sim.caveats``)."""
 
     @property
     def collective_deg(self) -> float:
@@ -68,7 +71,8 @@ def trim_windmill(model, inflow_ratio: float, *, initial_collective: float | Non
         point = model.with_operating_point(OperatingPoint(inflow_ratio, collective, 0.0))
         zeros = np.zeros(model.dimension)
         norm = float(np.linalg.norm(point.residual(0.0, zeros, zeros, zeros)[list(model.trim_coordinates)]))
-        return TrimResult(point, inflow_ratio, collective, 0.0, zeros, 0.0, 0.0, 0, norm)
+        return TrimResult(point, inflow_ratio, collective, 0.0, zeros, 0.0, 0.0, 0, norm,
+                          tuple(point.operating_point_caveats()))
     speed = parameters.flight_speed(inflow_ratio)
     with_inflow = rotor.induced_inflow is InducedInflow.MOMENTUM
     disk_area = math.pi * rotor.radius**2
@@ -135,9 +139,16 @@ def trim_windmill(model, inflow_ratio: float, *, initial_collective: float | Non
             state = states_of(unknowns)[0]
             point = point_at(unknowns)
             loads = point.rotor_loads(0.0, state, zeros, zeros)
+            caveats = list(point.operating_point_caveats())
+            if with_inflow and _turbulent_wake(loads.thrust, speed, density, disk_area):
+                caveats.append(Caveat(
+                    CaveatKind.CLAMPED, "induced velocity",
+                    "the windmill is in the turbulent-wake state, where momentum theory has no solution; the induced "
+                    "velocity is held at its windmill-brake boundary -V/2 (the turbulent wake is not modelled)",
+                    inflow_ratio))
             result = TrimResult(point, inflow_ratio, point.operating_point.collective,
                                 point.operating_point.induced_velocity, state, loads.thrust, loads.torque, iteration,
-                                new_norm)
+                                new_norm, tuple(caveats))
             return _about_trim_deflection(result) if deflected_modes else result
     raise TrimError(
         f"windmill trim at inflow ratio {inflow_ratio:.4g} did not converge in {MAX_NEWTON_ITERATIONS} Newton "
@@ -158,21 +169,31 @@ def _about_trim_deflection(result: TrimResult) -> TrimResult:
         return result
     iterations = result.newton_iterations
     previous = None
+    change = math.inf
     for _ in range(DEFLECTED_MODES_PASSES):
         changed = result.model.about_trim_deflection(result.displacement)
         if changed is None:
             return result
         model, displacement = changed
         deflection = model.blade_deflection(displacement)
-        if previous is not None and np.linalg.norm(deflection - previous) <= DEFLECTED_MODES_TOLERANCE * np.linalg.norm(deflection):
-            break
+        if previous is not None:
+            change = float(np.linalg.norm(deflection - previous) / max(np.linalg.norm(deflection), 1e-300))
+            if change <= DEFLECTED_MODES_TOLERANCE:
+                break
         start = TrimResult(model, result.inflow_ratio, result.collective, result.induced_velocity, displacement,
                            result.thrust, result.torque, 0, result.residual_norm)
         result = trim_windmill(model, result.inflow_ratio, initial=start, deflected_modes=False)
         iterations += result.newton_iterations
         previous = result.model.blade_deflection(result.displacement)
+    caveats = result.caveats
+    if change > DEFLECTED_MODES_TOLERANCE:
+        caveats = caveats + (Caveat(
+            CaveatKind.NOT_CONVERGED, "modes about the trim deflection",
+            f"the blade deflection still changed by {change:.2g} (relative) after {DEFLECTED_MODES_PASSES} passes of "
+            f"trim and mode rebuild (tolerance {DEFLECTED_MODES_TOLERANCE:g}); the modes are those of the last pass",
+            result.inflow_ratio),)
     return TrimResult(result.model, result.inflow_ratio, result.collective, result.induced_velocity,
-                      result.displacement, result.thrust, result.torque, iterations, result.residual_norm)
+                      result.displacement, result.thrust, result.torque, iterations, result.residual_norm, caveats)
 
 
 def _solve(unknowns, evaluate, full_jacobian, count, broyden):
@@ -207,6 +228,11 @@ def _solve(unknowns, evaluate, full_jacobian, count, broyden):
             fresh = False
         values, norm = new_values, new_norm
     return None
+
+
+def _turbulent_wake(thrust: float, speed: float, density: float, disk_area: float) -> bool:
+    """True where windmill-brake momentum theory has no solution (x = V / v_h < 2) and the induced velocity is held."""
+    return thrust < 0.0 and 0.25 * speed**2 < -thrust / (2.0 * density * disk_area)
 
 
 def _momentum_induced_velocity(thrust: float, speed: float, density: float, disk_area: float) -> float:

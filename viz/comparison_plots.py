@@ -11,8 +11,6 @@ outputs at once.
 
 from __future__ import annotations
 
-import io
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -109,13 +107,3 @@ def plot_comparison_frequency(comparison: SweepComparison, *, title: str | None 
 def lines_by_gid(figure) -> dict[str, Line2D]:
     """The drawn curves of a comparison figure by gid (``"<sweep>/<label>/<quantity>"``)."""
     return {line.get_gid(): line for axes in figure.axes for line in axes.get_lines() if line.get_gid()}
-
-
-def figure_png(figure) -> bytes:
-    """The figure as PNG bytes; closes it."""
-    buffer = io.BytesIO()
-    try:
-        figure.savefig(buffer, dpi=130, format="png")
-    finally:
-        plt.close(figure)
-    return buffer.getvalue()

@@ -315,7 +315,7 @@ def write_mcap(
 def _damaged(path: Path, what: str) -> RecordingError:
     return RecordingError(
         f"{path} is not a readable whirlflutter MCAP recording ({what}): the file is damaged, truncated or of "
-        "another kind; regenerate it from its config (whirl record ...) or choose the right file"
+        "another kind; regenerate it (whirl simulate ... --mcap, with the run's config) or choose the right file"
     )
 
 

@@ -386,7 +386,7 @@ def write_rrd(
 def _damaged(path: Path, what: str) -> RecordingError:
     return RecordingError(
         f"{path} is not a readable whirlflutter .rrd recording ({what}): the file is damaged, truncated or of "
-        "another kind; regenerate it from its config or choose the right file"
+        "another kind; regenerate it (whirl simulate ... --rrd, with the run's config) or choose the right file"
     )
 
 
@@ -415,8 +415,11 @@ def _probe_decoding(path: Path) -> None:
     except subprocess.TimeoutExpired as error:
         raise _damaged(path, f"decoding did not finish within {DECODE_PROBE_TIMEOUT_SECONDS} s") from error
     if probe.returncode != 0:
-        lines = [line for line in probe.stderr.splitlines() if line.strip() and not line.startswith(" ")]
-        raise _damaged(path, f"the decoder failed (exit code {probe.returncode}): {' | '.join(lines[-2:])}")
+        # the decoder's own message (a Python exception's last line, or the panic message), not its traceback
+        lines = [line.strip() for line in probe.stderr.splitlines()
+                 if line.strip() and not line.startswith((" ", "\t")) and not line.startswith("Traceback")
+                 and not line.startswith("note: run with")]
+        raise _damaged(path, f"the decoder failed (exit code {probe.returncode}): {lines[-1] if lines else 'no message'}")
 
 
 def _load_chunks(path: Path) -> tuple[str, list[Chunk]]:

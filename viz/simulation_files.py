@@ -13,7 +13,8 @@ from viz.simulation_recording import simulation_signals
 
 def write_simulation_npz(result: SimulationResult, path: Path, *, force: bool = True) -> Path:
     """Arrays: time [s], revolution, displacement/velocity/acceleration (T, n), dof_names, trim_displacement,
-    inflow_ratio, collective, forcing, signal_<path with / -> __> for every named signal, stop_reason, config_toml."""
+    inflow_ratio, collective, forcing, signal_<path with / -> __> for every named signal, stop_reason, complete (False:
+    interrupted before its end), config_toml."""
     pending = PendingOutputFile(path, force=force)
     arrays = {
         "time": result.time,
@@ -27,6 +28,7 @@ def write_simulation_npz(result: SimulationResult, path: Path, *, force: bool = 
         "collective": result.collective,
         "forcing": result.forcing,
         "stop_reason": np.array(result.stop_reason.value),
+        "complete": np.array(result.complete),
         "config_toml": np.array(result.config_toml),
     }
     for signal in simulation_signals(result):

@@ -24,6 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
+from sim.caveats import Caveat, CaveatKind
 from sim.errors import WhirlflutterError
 from sim.mode_labels import LABEL_NAMES, label_groups
 from sim.sweep import CriticalInflow, ModeCurve, SweepResult
@@ -260,8 +261,23 @@ def sweep_from_json(text: str, source: str = "sweep.json") -> SweepResult:
             value,
             problem.optional_number(entry, "frequency_per_rev", where),
             bool(problem.field(entry, "real_multiplier", bool, where)),
+            bool(problem.field(entry, "refined", bool, where)),
+            bool(problem.field(entry, "unstable_from_start", bool, where)),
         ))
-    return SweepResult(model, ratios, collective, tuple(modes), tuple(critical), complete, 0)
+    caveats = []
+    for k, entry in enumerate(problem.field(document, "caveats", list)):
+        where = f"caveats[{k}]"
+        if not isinstance(entry, dict):
+            raise problem(f"{where} is not an object")
+        kind = problem.field(entry, "kind", str, where)
+        try:
+            kind = CaveatKind(kind)
+        except ValueError:
+            raise problem(f"{where}.kind {kind!r} is not one of {', '.join(k.value for k in CaveatKind)}") from None
+        caveats.append(Caveat(kind, problem.field(entry, "quantity", str, where),
+                              problem.field(entry, "message", str, where),
+                              problem.optional_number(entry, "inflow_ratio", where)))
+    return SweepResult(model, ratios, collective, tuple(modes), tuple(critical), complete, 0, tuple(caveats))
 
 
 class _Problem:

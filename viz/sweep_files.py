@@ -4,7 +4,11 @@ sweep.json: {"model", "inflow_ratio": [...], "collective_deg": [...], "complete"
              "modes": [{"label", "name", "frequency_per_rev": [...], "real_part_per_rev": [...],
                         "damping_ratio": [...], "real_multiplier": [...], "split_real_part_per_rev": [...]}],
              "critical_inflow_ratio": {label: value or null}, "critical": [{"label", "inflow_ratio",
-             "frequency_per_rev", "real_multiplier"}], "config_toml": "..."}
+             "frequency_per_rev", "real_multiplier", "refined", "unstable_from_start",
+             "kind": "flutter" | "divergence" | null}],
+             "caveats": [{"kind", "quantity", "inflow_ratio", "message"}], "config_toml": "..."}
+``caveats`` lists where the numbers are less than they look (``sim.caveats``: a trim or Floquet iteration that did
+not converge, a clamp, a table extrapolation, a critical value that could not be refined).
 Real parts are Re(s)/Omega (positive = unstable); NaN (mode not found) and absent split branches are null.
 sweep.csv: one row per inflow ratio, columns <label>_frequency_per_rev, <label>_real_part_per_rev,
 <label>_damping_ratio, <label>_real_multiplier.
@@ -16,12 +20,9 @@ import csv
 import io
 import json
 import math
-from pathlib import Path
-
 import numpy as np
 
 from sim.sweep import SweepResult
-from viz.output_file import PendingOutputFile
 
 
 def _clean(values) -> list:
@@ -53,9 +54,13 @@ def sweep_to_json(result: SweepResult, config_toml: str) -> str:
                 "inflow_ratio": c.inflow_ratio,
                 "frequency_per_rev": c.frequency_per_rev,
                 "real_multiplier": c.real_multiplier,
+                "refined": c.refined,
+                "unstable_from_start": c.unstable_from_start,
+                "kind": c.kind,
             }
             for c in result.critical
         ],
+        "caveats": [c.to_json() for c in result.caveats],
         "config_toml": config_toml,
     }
     return json.dumps(document, indent=1, allow_nan=False)
@@ -78,12 +83,3 @@ def sweep_to_csv(result: SweepResult) -> str:
     return buffer.getvalue()
 
 
-def write_text_file(path: Path, text: str, *, force: bool = True) -> Path:
-    """Write ``text`` to ``path`` through a temporary file renamed when complete."""
-    pending = PendingOutputFile(path, force=force)
-    try:
-        pending.temporary.write_text(text, encoding="utf-8")
-    except BaseException:
-        pending.discard()
-        raise
-    return pending.commit()

@@ -1,13 +1,11 @@
 """Figures of a stability sweep drawn like the paper's Figs. 4-5: frequency and damping versus inflow ratio.
 
 ``plot_frequency(result)`` / ``plot_damping(result)`` return matplotlib figures (compute and plot are separate);
-``save_sweep_figures`` writes ``frequency.png`` and ``damping.png``. Damping is the real part of the Floquet exponent
+Damping is the real part of the Floquet exponent
 per rev, Re(s)/Omega (positive = unstable, as in the paper); split (real-multiplier) branches are drawn dashed.
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import matplotlib
 
@@ -43,12 +41,22 @@ def _select(result: SweepResult, labels):
     return [c for c in result.modes if labels is None or c.label in labels]
 
 
+def _inflow_limits(result: SweepResult) -> tuple[float, float]:
+    """The sweep's inflow range, widened around a one-point sweep (whose curves are drawn as markers)."""
+    first, last = float(result.inflow_ratio[0]), float(result.inflow_ratio[-1])
+    return (first, last) if last > first else (first - 0.05, first + 0.05)
+
+
+def _line_style(result: SweepResult) -> dict:
+    return {"marker": "o", "ms": 4} if len(result.inflow_ratio) == 1 else {}
+
+
 def plot_frequency(result: SweepResult, *, labels=MAIN_LABELS, title: str | None = None):
     """Frequency per rev of each named mode versus inflow ratio V/(Omega R)."""
     figure, axes = plt.subplots(figsize=(7.0, 5.0), constrained_layout=True)
     for curve in _select(result, labels):
         colour = _COLOURS.get(curve.label, None)
-        axes.plot(result.inflow_ratio, curve.frequency_per_rev, color=colour, lw=1.6)
+        axes.plot(result.inflow_ratio, curve.frequency_per_rev, color=colour, lw=1.6, **_line_style(result))
         finite = np.flatnonzero(np.isfinite(curve.frequency_per_rev))
         if len(finite):
             k = finite[len(finite) // 2]
@@ -57,7 +65,7 @@ def plot_frequency(result: SweepResult, *, labels=MAIN_LABELS, title: str | None
     axes.set_xlabel(r"inflow ratio $V/\Omega R$")
     axes.set_ylabel("frequency, per rev")
     axes.set_title(title or f"Frequency ({result.model}-blade analysis)")
-    axes.set_xlim(result.inflow_ratio[0], result.inflow_ratio[-1])
+    axes.set_xlim(*_inflow_limits(result))
     axes.set_ylim(bottom=0.0)
     axes.grid(alpha=0.3)
     return figure
@@ -69,9 +77,11 @@ def plot_damping(result: SweepResult, *, labels=MAIN_LABELS, title: str | None =
     for curve in _select(result, labels):
         colour = _COLOURS.get(curve.label, None)
         symbol = PAPER_SYMBOLS.get(curve.label, curve.label)
-        axes.plot(result.inflow_ratio, curve.real_part_per_rev, color=colour, lw=1.6, label=symbol)
+        axes.plot(result.inflow_ratio, curve.real_part_per_rev, color=colour, lw=1.6, label=symbol,
+                  **_line_style(result))
         if np.any(np.isfinite(curve.split_real_part_per_rev)):
-            axes.plot(result.inflow_ratio, curve.split_real_part_per_rev, color=colour, lw=1.2, ls="--")
+            axes.plot(result.inflow_ratio, curve.split_real_part_per_rev, color=colour, lw=1.2, ls="--",
+                      **_line_style(result))
     for entry in result.critical:
         if entry.inflow_ratio is not None and (labels is None or entry.label in labels):
             axes.plot([entry.inflow_ratio], [0.0], "o", color=_COLOURS.get(entry.label, "k"), ms=5)
@@ -84,7 +94,7 @@ def plot_damping(result: SweepResult, *, labels=MAIN_LABELS, title: str | None =
     axes.set_xlabel(r"inflow ratio $V/\Omega R$")
     axes.set_ylabel(r"damping, Re$(s)/\Omega$ (positive = unstable)")
     axes.set_title(title or f"Damping ({result.model}-blade analysis)")
-    axes.set_xlim(result.inflow_ratio[0], result.inflow_ratio[-1])
+    axes.set_xlim(*_inflow_limits(result))
     axes.grid(alpha=0.3)
     axes.legend(loc="lower left", ncols=3, fontsize=9)
     return figure
@@ -103,17 +113,3 @@ def plot_study(study, *, title: str | None = None):
     axes.grid(alpha=0.3)
     axes.legend()
     return figure
-
-
-def save_figure(figure, path: Path) -> Path:
-    """Save through a temporary file renamed when complete; closes the figure."""
-    path = Path(path)
-    temporary = path.with_name(f".{path.name}.partial")
-    try:
-        figure.savefig(temporary, dpi=130, format="png")
-        temporary.replace(path)
-    finally:
-        plt.close(figure)
-        if temporary.exists():
-            temporary.unlink()
-    return path

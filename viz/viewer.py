@@ -86,6 +86,17 @@ def open_in_viewer(path: str | os.PathLike[str], *, port: int | None = None) -> 
         raise RecordingError(f"cannot start the rerun viewer for {path} ({error}): reinstall rerun-sdk") from error
 
 
+def recording_end_time(path: Path) -> float:
+    """The last sample time [s] of a whirlflutter recording (.rrd or .mcap)."""
+    _check_viewable(path)
+    if path.suffix == ".mcap":
+        from viz.mcap_recording import read_mcap as reader
+    else:
+        from viz.rerun_recording import read_rrd_signals as reader
+    recorded = reader(path)
+    return float(recorded.time[-1]) if len(recorded.time) else 0.0
+
+
 def screenshot(
     path_rrd: str | os.PathLike[str],
     png_path: str | os.PathLike[str],

@@ -82,7 +82,7 @@ def test_merged_toml_reloads_to_the_same_parameters(tmp_path):
         ("[rotor]\nhub = \"gimbal\"\n", ["rotor.hub", "teetering"]),
         ("[wing]\naerodynamics = 1\n", ["wing.aerodynamics", "true or false"]),
         ("[rotor]\ntip_speed = \"700 ft/s\"\n", ["rotor.tip_speed", "disagrees"]),
-        ("[rotor]\nblade_count = 3\n", ["teetering hub needs", "blade_count"]),
+        ("[rotor]\nblade_count = 3\n", ["teetering hub", "blade_count"]),
         ("[wing\n", ["not valid TOML"]),
         # the mass-centre offset must fit the chordwise inertia about the elastic axis (I_c >= m e_g^2; the assumed
         # radius of gyration is 3.5 in)

@@ -26,11 +26,11 @@ def test_interrupted_sweep_returns_the_points_computed():
     model = build_model(load_config().parameters, "rigid")
     calls = {"count": 0}
 
-    def analysis(*args, **kwargs):
-        calls["count"] += 1
+    def analysis(model, ratio, **kwargs):  # the continuation from low inflow up to 0.5 is not counted
+        calls["count"] += ratio >= 0.5
         if calls["count"] > 3:
             raise KeyboardInterrupt
-        return analyze_stability(*args, **kwargs)
+        return analyze_stability(model, ratio, **kwargs)
 
     result = floquet_sweep(model, [0.5, 0.6, 0.7, 0.8, 0.9], analysis=analysis)
     assert not result.complete

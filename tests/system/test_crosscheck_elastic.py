@@ -43,12 +43,12 @@ def _first_critical(sweep):
 @pytest.fixture(scope="module")
 def checked():
     model = build_model(load_config().parameters, "elastic")
-    sweep = floquet_sweep(model, SWEEP_INFLOW_RATIOS, model_name="elastic")
+    sweep = floquet_sweep(model, SWEEP_INFLOW_RATIOS)
     label, critical = _first_critical(sweep)
     below = np.linspace(0.4, critical - MARGIN_BELOW, 7)
     ratios = tuple(float(r) for r in np.round(np.concatenate([below, critical + np.array(PAST_CRITICAL)]), 3))
     assert len(set(ratios)) == len(ratios) >= 8 and ratios[0] == 0.4
-    result = crosscheck(model, ratios, model_name="elastic")
+    result = crosscheck(model, ratios)
     print(f"first critical: mode {label} at inflow ratio {critical:.4f}")
     for r in result.rows:  # shown with -s, or with a failure
         identified = ("-" if r.identified_damping_ratio is None else

@@ -16,7 +16,8 @@ from sim.parametric import parametric_study
 @pytest.fixture(scope="module")
 def study():
     grid = np.round(np.arange(0.7, 1.601, 0.05), 10)
-    return parametric_study(load_config().merged_toml, "wing.torsion_stiffness_factor", [0.6, 0.8, 1.0], grid)
+    return parametric_study(load_config().merged_toml, "wing.torsion_stiffness_factor", [0.6, 0.8, 1.0], grid,
+                            model_name="rigid")
 
 
 def test_torsion_critical_inflow_ratio_falls_as_the_wing_softens_in_torsion(study):
@@ -33,7 +34,7 @@ def test_the_study_reproduces_the_baseline_at_factor_one(study):
 
 def _chord(parameter, values):
     grid = np.round(np.arange(0.7, 1.701, 0.05), 10)
-    return parametric_study(load_config().merged_toml, parameter, values, grid).critical("c")
+    return parametric_study(load_config().merged_toml, parameter, values, grid, model_name="rigid").critical("c")
 
 
 def test_chord_mode_is_more_stable_with_a_softer_wing_in_chord():

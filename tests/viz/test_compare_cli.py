@@ -25,7 +25,7 @@ from sim.sweep import CriticalInflow, ModeCurve, SweepResult, floquet_sweep, par
 from viz.cli import main
 from viz.comparison_plots import lines_by_gid, plot_comparison_damping, plot_comparison_frequency
 from viz.sweep_comparison import compare_sweeps, read_sweep_file, sweep_from_json
-from viz.sweep_files import sweep_to_json, write_text_file
+from viz.sweep_files import sweep_to_json
 
 # synthetic sweeps: label -> (slope of Re(s)/Omega, critical inflow ratio or None, frequency per rev, real multiplier)
 RIGID = {"c": (0.05, 1.18, 0.55, False), "b": (0.0, None, 0.35, False), "t": (0.4, 1.26, 1.0, True),
@@ -55,7 +55,10 @@ def synthetic_files(tmp_path):
     paths = []
     for sweep in (rigid, elastic):
         (tmp_path / sweep.model).mkdir()
-        paths.append(write_text_file(tmp_path / sweep.model / "sweep.json", sweep_to_json(sweep, "")))
+        path = tmp_path / sweep.model / "sweep.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(sweep_to_json(sweep, ""), encoding="utf-8")
+        paths.append(path)
     return rigid, elastic, paths
 
 
@@ -146,8 +149,9 @@ def test_rigid_compare_reproduces_the_papers_rigid_baseline_and_reuses_its_sweep
     run = subprocess.run([sys.executable, "-m", "viz.cli", "compare", "--models", "rigid", "--inflow", "1.1:1.3:0.02",
                           "--out", str(out)], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
-    assert run.stderr == ""
-    assert "rigid sweep: 11/11" in run.stdout  # progress on stdout
+    # progress goes to stderr (every line of it is progress), results to stdout
+    assert "rigid sweep: 11/11" in run.stderr and "rigid sweep" not in run.stdout.replace("rigid-blade sweep", "")
+    assert all(line.startswith("rigid sweep: ") for line in run.stderr.splitlines()), run.stderr
     document = json.loads((out / "compare.json").read_text())
     critical = document["sweeps"][0]["critical"]
     assert critical["c"]["inflow_ratio"] == pytest.approx(1.18, abs=0.005)  # paper sec. IV, Fig. 6
@@ -160,7 +164,7 @@ def test_rigid_compare_reproduces_the_papers_rigid_baseline_and_reuses_its_sweep
     def no_recomputation(*arguments, **keywords):
         raise AssertionError("--sweeps must not recompute")
 
-    monkeypatch.setattr("viz.cli.floquet_sweep", no_recomputation)
+    monkeypatch.setattr("viz.cli.compare_command.floquet_sweep", no_recomputation)
     again = tmp_path / "again"
     code, stdout, stderr = _run(capsys, "--sweeps", out / "rigid" / "sweep.json", "--out", again)
     assert code == 0, stderr
@@ -173,12 +177,13 @@ def test_rigid_and_elastic_compare_equals_the_sweeps_of_each_model(tmp_path, cap
     out = tmp_path / "both"
     code, stdout, stderr = _run(capsys, "--models", "rigid,elastic", "--inflow", ratios, "--labels", "c", "--out", out)
     assert code == 0, stderr
-    assert "elastic-blade model is not validated" in stdout and stderr == ""
+    assert "elastic-blade model is not validated" in stderr and "whirl: error" not in stderr
+    assert "not validated" not in stdout  # notes go to stderr, results to stdout
     document = json.loads((out / "compare.json").read_text())
     values = {s["name"]: s["critical"]["c"]["inflow_ratio"] for s in document["sweeps"]}
     parameters = load_config().parameters
     for name in ("rigid", "elastic"):
-        direct = floquet_sweep(build_model(parameters, name), parse_inflow_range(ratios), model_name=name)
+        direct = floquet_sweep(build_model(parameters, name), parse_inflow_range(ratios))
         assert values[name] == direct.critical_inflow_ratio("c")
         assert read_sweep_file(out / name / "sweep.json").critical_inflow_ratio("c") == values[name]
     assert document["differences"]["c"]["elastic"] == pytest.approx(values["elastic"] - values["rigid"], abs=1e-15)
@@ -188,12 +193,12 @@ def test_an_interrupted_sweep_keeps_the_computed_sweep_files_and_writes_no_compa
                                                                                         monkeypatch):
     finished = synthetic_sweep("rigid", np.array([1.1, 1.2, 1.3]), RIGID)
 
-    def sweep(model, ratios, *, model_name, progress):
-        if model_name == "elastic":
+    def sweep(model, ratios, *, progress):
+        if model.name == "elastic":
             raise KeyboardInterrupt
         return finished
 
-    monkeypatch.setattr("viz.cli.floquet_sweep", sweep)
+    monkeypatch.setattr("viz.cli.compare_command.floquet_sweep", sweep)
     out = tmp_path / "stopped"
     code, stdout, _ = _run(capsys, "--models", "rigid,elastic", "--inflow", "1.1:1.3:0.1", "--out", out)
     assert code == 130 and "INTERRUPTED" in stdout
@@ -206,7 +211,7 @@ def test_an_interrupted_sweep_keeps_the_computed_sweep_files_and_writes_no_compa
     (["--models", "rigid,rigid"], "more than once"),
     (["--models", "rigid", "--labels", "c,q9"], "q9 not in the rigid-blade model"),
     (["--models", "rigid", "--labels", "c,,t"], "--labels"),
-    (["--models", "rigid", "--inflow", "1.3:1.1:0.1"], "inflow range"),
+    (["--models", "rigid", "--inflow", "1.3:1.1:0.1"], "--inflow '1.3:1.1:0.1' is not 'start:stop:step'"),
     (["--sweeps", "missing/sweep.json"], "missing/sweep.json: no such file"),
     (["--sweeps", "{files}/rigid/sweep.json", "--models", "rigid"], "do not give --models"),
     (["--sweeps", "{files}/rigid/sweep.json", "--labels", "c,eta1"], "eta1 not in the rigid sweep"),

@@ -46,7 +46,9 @@ def test_identify_rejects_a_missing_file_and_unknown_channels(recording, tmp_pat
 def test_crosscheck_writes_the_rows_with_the_required_keys(tmp_path):
     run = _whirl("crosscheck", "--inflow", "1.0", "--revs", "24", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
-    rows = json.loads((tmp_path / "crosscheck.json").read_text())
+    document = json.loads((tmp_path / "crosscheck.json").read_text())
+    assert document["complete"] is True and document["model"] == "rigid"
+    rows = document["rows"]
     keys = {"model", "inflow_ratio", "label", "method", "floquet_damping_ratio", "identified_damping_ratio",
             "floquet_frequency_per_rev", "identified_frequency_per_rev"}
     assert all(keys <= set(row) for row in rows)
