@@ -63,11 +63,12 @@ def embedded_config_names() -> tuple[str, ...]:
     return tuple(sorted(p.name[: -len(".toml")] for p in data.iterdir() if p.name.endswith(".toml")))
 
 
-def _read_embedded(name: str) -> tuple[dict, str]:
+def _read_embedded(name: str, asked_by: str | None = None) -> tuple[dict, str]:
     data = resources.files("sim") / "data" / f"{name}.toml"
     if not data.is_file():
         raise ConfigError(
-            f"no embedded configuration {name!r}; available: {', '.join(embedded_config_names())}"
+            f"{asked_by or '<base>'}: 'base' names no embedded configuration {name!r}; available: "
+            f"{', '.join(embedded_config_names())}"
         )
     text = data.read_text(encoding="utf-8")
     return tomllib.loads(text), f"<embedded {name}>"
@@ -130,7 +131,7 @@ def _load(user: dict | None, source_user: str | None, user_directory: Path, over
     base_name = user.get("base", BASELINE_NAME)
     if not isinstance(base_name, str):
         raise ConfigError(f"{source_user}: 'base' must be the name of an embedded configuration")
-    base, source_base = _read_embedded(base_name)
+    base, source_base = _read_embedded(base_name, source_user)
     raw_sources = [(base, source_base, Path(str(resources.files("sim") / "data")))]
     if source_user is not None:
         raw_sources.append((user, source_user, user_directory))

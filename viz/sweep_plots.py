@@ -111,5 +111,9 @@ def plot_study(study, *, title: str | None = None):
     axes.set_ylabel(r"critical inflow ratio $V_f/\Omega R$")
     axes.set_title(title or f"Effect of {study.parameter} ({study.model}-blade analysis)")
     axes.grid(alpha=0.3)
-    axes.legend()
+    if axes.get_lines():
+        axes.legend()
+    else:
+        axes.text(0.5, 0.5, "every mode stable over the inflow range at every value", transform=axes.transAxes,
+                  ha="center", va="center")
     return figure

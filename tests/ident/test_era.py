@@ -211,3 +211,22 @@ def test_eigenvalues_agree_with_python_control_era_on_the_same_impulse_response(
     assert np.allclose(np.sort_complex(np.array(ours_poles)), expected, rtol=0.0, atol=1e-12)
     assert np.allclose(expected, np.sort_complex(np.concatenate([poles, np.conj(poles)])), rtol=0.0, atol=1e-12)
     assert np.allclose(ours.singular_values, reference_singular_values, rtol=1e-12)
+
+
+def test_python_controls_era_through_control_era_finds_known_modes_and_equals_ours():
+    """ident.control_era hands a free decay to control.eigensys_realization as Markov parameters; on two modes of
+    known damping (one growing: zeta = -0.004) both implementations recover them to 1e-9 and agree with each other."""
+    from ident.control_era import ControlEraParameters, control_era
+
+    dt = 0.01
+    times = np.arange(900) * dt
+    poles = [continuous_eigenvalue(1.5, 0.03), continuous_eigenvalue(4.0, -0.004)]
+    signals = np.stack([np.real(np.exp(poles[0] * times) * (1.0 + 0.5j) + np.exp(poles[1] * times) * 0.3),
+                        np.real(np.exp(poles[0] * times) * 0.7j + np.exp(poles[1] * times) * (0.2 - 0.4j))], axis=1)
+    theirs = control_era(signals, dt, ControlEraParameters(order=4, n_block_rows=80))
+    ours = era(signals, dt, EraParameters(order=4, n_block_rows=80))
+    for result in (theirs, ours):
+        found = sorted((m.continuous_eigenvalue for m in result.modes), key=lambda s: s.imag)
+        assert np.allclose(found, sorted(poles, key=lambda s: s.imag), rtol=0.0, atol=1e-9)
+    assert [m.damping_ratio for m in theirs.modes] == pytest.approx([0.03, -0.004], abs=1e-9)
+    assert theirs.method.value == "python_control_eigensystem_realisation"

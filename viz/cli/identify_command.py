@@ -91,6 +91,10 @@ def recorded_condition(recorded) -> RecordedCondition | None:
 def run(arguments) -> int:
     import numpy as np
 
+    if arguments.method == "control-era" and arguments.order is None:
+        raise WhirlflutterError("--method control-era needs --order (python-control's ERA does not choose one)")
+    if arguments.order is not None and arguments.order < 1:
+        raise WhirlflutterError(f"--order {arguments.order}: must be a positive integer")
     path = Path(arguments.file)
     if path.suffix == ".mcap":
         from viz.mcap_recording import read_mcap as reader
@@ -100,10 +104,6 @@ def run(arguments) -> int:
         raise WhirlflutterError(f"{path}: give a .mcap or .rrd recording")
     if not path.is_file():
         raise WhirlflutterError(f"{path}: no such file")
-    if arguments.method == "control-era" and arguments.order is None:
-        raise WhirlflutterError("--method control-era needs --order (python-control's ERA does not choose one)")
-    if arguments.order is not None and arguments.order < 1:
-        raise WhirlflutterError(f"--order {arguments.order}: must be a positive integer")
     targets = {}
     if arguments.json:
         targets["json"] = Path(arguments.json)
@@ -213,14 +213,19 @@ def _compare(result, recorded, config, arguments):
     if config is None or condition is None:
         note("the recording holds no configuration and condition: no Floquet comparison")
         return [], None
-    parameters = config.parameters
-    for change in condition.changes_at_start:
-        parameters = changed_parameters(config.merged_toml, change.overrides)
+    # --config names the whole system to compare with; otherwise the record's own system, with the what-if changes
+    # made at its start (in the order given)
+    applied_changes = () if arguments.config else condition.changes_at_start
+    overrides: dict = {}
+    for change in applied_changes:
+        for table, values in change.overrides.items():
+            overrides.setdefault(table, {}).update(values)
+    parameters = changed_parameters(config.merged_toml, overrides) if overrides else config.parameters
     model = build_model(parameters, condition.model_name)
     analysis = analyze_by_continuation(model, condition.inflow_ratio)
     omega = parameters.rotor.rotational_speed
     source = f"--config {arguments.config}" if arguments.config else "the recording's configuration"
-    applied = "".join(f"; {c.description}" for c in condition.changes_at_start)
+    applied = "".join(f"; {c.description}" for c in applied_changes)
     print(f"Floquet prediction at inflow ratio {condition.inflow_ratio:.4g} ({condition.model_name} model, "
           f"{source}{applied}), named as a sweep from low inflow names the modes, matched by frequency modulo Omega:")
     if condition.mismatches:
@@ -262,7 +267,7 @@ def _compare(result, recorded, config, arguments):
                      "note": row.note})
     floquet_condition = {"model": condition.model_name, "inflow_ratio": condition.inflow_ratio,
                          "configuration": source,
-                         "changes_applied": [c.description for c in condition.changes_at_start],
+                         "changes_applied": [c.description for c in applied_changes],
                          "matches_one_condition": condition.matches_one_condition,
                          "mismatches": list(condition.mismatches),
                          "caveats": [c.to_json() for c in analysis.caveats]}

@@ -23,7 +23,7 @@ def add_parser(commands) -> None:
     study.add_argument("--parameter", required=True, help="table.key, e.g. wing.torsion_stiffness_factor")
     study.add_argument("--values", required=True,
                        help="start:stop:step (stop included) or a,b,c: any finite numbers, in --unit for a "
-                            "dimensional key")
+                            "dimensional key (a negative first value: --values=-1,0,1)")
     study.add_argument("--unit", help="unit of the values of a dimensional key, e.g. ft for pylon.mast_height")
     study.add_argument("--inflow", default="0.6:1.7:0.05", help="inflow ratios of each sweep")
     study.add_argument("--out", default="whirl-out", help="output directory")
