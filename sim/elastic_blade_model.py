@@ -704,6 +704,36 @@ class ElasticBladeModel:
     def modal_basis(self) -> BladeModalBasis:
         return self._basis
 
+    @property
+    def options(self) -> tuple:
+        """The constructor's choices beyond the parameters (they change the analyses: part of a cache key)."""
+        return (("vacuum", self.vacuum), ("mode_count", self.mode_count),
+                ("torsion_mode_count", self._shared.torsion_mode_count), ("element_count", self._shared.element_count),
+                ("blade_damping_ratio", self.blade_damping_ratio),
+                ("modes_about_trim_deflection", self.modes_about_trim_deflection))
+
+    def tracking_map(self) -> np.ndarray:
+        """(m, n) map of a displacement perturbation to coordinates that mean the same at every operating point
+        (used to follow modes from point to point, ``sim.mode_naming``): the wing tip, rotor azimuth and teeter
+        coordinates (translations per rotor radius), and per blade its elastic flap and lag deflections (per rotor
+        radius) and torsion at the aerodynamic stations, from this model's blade modes (which change with the trim
+        deflection, so the modal coordinates themselves would not compare)."""
+        n = self.dimension
+        radius = self.parameters.rotor.radius
+        basis, shared = self._basis, self._shared
+        rigid = [i for i in range(n) if i not in set(shared.mode_indices.ravel())]
+        rows = []
+        for i in rigid:
+            row = np.zeros(n)
+            row[i] = 1.0 / radius if self.layout.dofs[i].unit == "m" else 1.0
+            rows.append(row[None])
+        for block in shared.mode_indices:
+            for values, scale in ((basis.station_flap, radius), (basis.station_lag, radius), (basis.station_torsion, 1.0)):
+                part = np.zeros((values.shape[0], n))
+                part[:, block] = values / scale
+                rows.append(part)
+        return np.concatenate(rows, axis=0)
+
     def operating_point_caveats(self) -> tuple[Caveat, ...]:
         """Inputs held at the edge of their range at this operating point: the Mach correction at ``air.mach_limit``."""
         if self.vacuum:

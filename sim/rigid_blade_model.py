@@ -165,6 +165,17 @@ class RigidBladeModel:
         """(mass, stiffness) on the six tip DOFs for the in-vacuo, non-rotating wing modes (rotor as a rigid lump)."""
         return self._shared.lumped_wing_mass, self._shared.wing.stiffness
 
+    @property
+    def options(self) -> tuple:
+        """The constructor's choices beyond the parameters (they change the analyses: part of a cache key)."""
+        return (("vacuum", self.vacuum),)
+
+    def tracking_map(self) -> np.ndarray:
+        """(n, n) map of a displacement perturbation to the coordinates used to follow modes from point to point
+        (``sim.mode_naming``): every coordinate itself, translations per rotor radius."""
+        radius = self.parameters.rotor.radius
+        return np.diag([1.0 / radius if dof.unit == "m" else 1.0 for dof in self.layout.dofs])
+
     def operating_point_caveats(self) -> tuple[Caveat, ...]:
         """Inputs held at the edge of their range at this operating point: the lag-frequency table read beyond its
         collectives (``np.interp`` holds the end value), the Mach correction held at ``air.mach_limit``."""

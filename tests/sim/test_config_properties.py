@@ -7,8 +7,10 @@ string of another dimension, a non-finite or negative number, a list, a table; o
 """
 
 import math
+import tempfile
 import tomllib
 from importlib import resources
+from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -84,13 +86,13 @@ def test_the_loader_accepts_or_names_what_is_wrong(text, tmp_path):
 def test_the_command_line_never_shows_a_traceback(text, tmp_path, capsys):
     path = tmp_path / "mutated.toml"
     path.write_text(text, encoding="utf-8")
-    out = tmp_path / "out"
-    code = main(["sweep", "--config", str(path), "--inflow", "0.3", "--out", str(out), "--force"])
+    out = Path(tempfile.mkdtemp(dir=tmp_path)) / "out"  # tmp_path is shared by the examples
+    code = main(["sweep", "--config", str(path), "--inflow", "0.3", "--out", str(out)])
     captured = capsys.readouterr()
     assert code in (0, 2), captured.err
     if code == 2:
         assert len(captured.err.strip().splitlines()) == 1 and captured.err.startswith("whirl: error: ")
-        assert not any(out.glob("*.json"))
+        assert not out.exists()
 
 
 @settings(max_examples=200, deadline=None)
