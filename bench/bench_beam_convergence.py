@@ -28,10 +28,10 @@ import numpy as np
 from sim.beam_element import ControlPitch, SpanwiseSectionProperties
 from sim.config import load_config
 from sim.rotating_beam import (
-    XV15_PITCH_BEARING_RADIUS_FRACTION,
     ModeKind,
     RootBoundary,
     assemble_rotating_beam,
+    blade_control_pitch,
     blade_mesh,
     natural_modes,
     xv15_blade_mesh,
@@ -77,8 +77,7 @@ def print_uniform_convergence() -> None:
 
 
 def xv15_first_frequencies(parameters, properties, collective: float, elements: int) -> tuple[float, float, float]:
-    radius = parameters.rotor.radius
-    model = assemble_rotating_beam(properties, ControlPitch(collective, XV15_PITCH_BEARING_RADIUS_FRACTION * radius),
+    model = assemble_rotating_beam(properties, blade_control_pitch(parameters, collective),
                                    parameters.rotor.rotational_speed, xv15_blade_mesh(parameters, elements),
                                    RootBoundary.CLAMPED)
     modes = natural_modes(model, 8)
@@ -118,7 +117,7 @@ def print_collective_table(parameters, elements: int) -> None:
         modes = natural_modes(
             assemble_rotating_beam(
                 xv15_section_properties(parameters),
-                ControlPitch(math.radians(collective), XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius),
+                blade_control_pitch(parameters, math.radians(collective)),
                 parameters.rotor.rotational_speed, xv15_blade_mesh(parameters, elements), RootBoundary.CLAMPED),
             2)
         first, second = modes.frequency_per_rev
@@ -140,7 +139,7 @@ def median_time(function, runs: int) -> tuple[float, float, float]:
 def print_timings(parameters, runs: int) -> None:
     print(f"\n4. Timings (median of {runs}, min-max), XV-15 blade, 8 lowest modes")
     properties = xv15_section_properties(parameters)
-    pitch = ControlPitch(0.3, XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius)
+    pitch = blade_control_pitch(parameters, 0.3)
     omega = parameters.rotor.rotational_speed
     print("     N    DOFs   assembly [ms]           eigen-solution [ms]")
     for elements in (10, 20, 40, 80, 160):

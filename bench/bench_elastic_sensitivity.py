@@ -5,8 +5,7 @@
 On the paper's baseline (Table 1, ``load_config().parameters``) the elastic-blade model predicts a wing chord
 instability at lambda ~1.218 (paper's elastic analysis: 1.38) and a wing torsion 1/rev divergence at ~1.350 (paper:
 1.22); the rigid-blade model, calibrated to the paper's rigid values, gives chord 1.180 and torsion 1.260. Several
-inputs of the elastic model are assumptions (sim/data/xv15-two-blade.toml, module constants of sim/rotating_beam.py,
-the model's retained blade modes). This script changes each of them alone from the baseline and measures where the
+inputs of the elastic model are assumptions (sim/data/xv15-two-blade.toml, the model's retained blade modes). This script changes each of them alone from the baseline and measures where the
 two elastic critical values move (and the rigid ones, for the inputs the rigid model uses too), so that one can say
 which assumptions could explain the differences from the paper and which cannot.
 
@@ -17,18 +16,14 @@ mode's real part refined by Brent's method. Columns: the chord mode "c" and the 
 multiplier) of any label, with its label. The lowest rotating in-vacuo blade lag and torsion frequencies (undeformed
 blade, at the trim collective of lambda = 1.2 of that elastic sweep) say how far a change moved the blade itself.
 
-Parameters are frozen dataclasses, varied with ``dataclasses.replace``. Two inputs have no parameter, the section mass
-radius of gyration k_m and the thickness-wise mass moment fraction I_t / I_c (module constants
-``sim.rotating_beam.XV15_MASS_RADIUS_OF_GYRATION`` and ``XV15_THICKNESSWISE_MASS_MOMENT_FRACTION``, read by
-``xv15_section_properties`` at every call): they are monkeypatched for the duration of that one elastic sweep and
-restored afterwards (the output marks those rows). The rows are computed one after another in a fixed order: the
-results are deterministic (apart from the wall times).
+Parameters are frozen dataclasses, varied with ``dataclasses.replace`` (the section data the deck does not give, such
+as the mass radius of gyration k_m and the thickness-wise mass moment fraction I_t / I_c, are in ``elastic_blade``).
+The rows are computed one after another in a fixed order: the results are deterministic (apart from the wall times).
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import json
 import math
@@ -40,7 +35,7 @@ from typing import Callable
 
 import numpy as np
 
-import sim.rotating_beam as rotating_beam
+import sim
 from sim.config import load_config
 from sim.elastic_blade_model import (
     DEFAULT_MODE_COUNT,
@@ -63,29 +58,6 @@ FREQUENCY_MODE_COUNT = 8
 
 
 @dataclass(frozen=True)
-class ModuleConstantPatch:
-    """A module constant replaced for the duration of one sweep (there is no parameter for it), then restored."""
-
-    module: object
-    constant_name: str
-    value: float
-
-    @contextlib.contextmanager
-    def applied(self):
-        if not hasattr(self.module, self.constant_name):
-            raise AttributeError(f"{self.module.__name__} has no constant {self.constant_name}: the patch is stale")
-        original = getattr(self.module, self.constant_name)
-        setattr(self.module, self.constant_name, self.value)
-        try:
-            yield
-        finally:
-            setattr(self.module, self.constant_name, original)
-
-    def description(self) -> str:
-        return f"monkeypatch {self.module.__name__}.{self.constant_name} = {self.value:.6g} (restored afterwards)"
-
-
-@dataclass(frozen=True)
 class ElasticModelOptions:
     """Discretisation arguments of ``ElasticBladeModel`` (the defaults are what ``build_model`` uses)."""
 
@@ -102,7 +74,7 @@ class Variation:
     """One input changed alone from the baseline.
 
     ``numeric_value`` and ``baseline_numeric_value`` measure the change in ``unit`` (for the per-unit sensitivities);
-    ``change_parameters`` returns the changed parameters (identity when the change is a patch or a model option)."""
+    ``change_parameters`` returns the changed parameters (identity when the change is a model option)."""
 
     input_name: str
     value_text: str
@@ -112,7 +84,6 @@ class Variation:
     change_parameters: Callable[[SystemParameters], SystemParameters]
     affects_rigid_model: bool
     elastic_model_options: ElasticModelOptions = field(default_factory=ElasticModelOptions)
-    module_constant_patch: ModuleConstantPatch | None = None
     in_quick_set: bool = False
 
 
@@ -194,6 +165,10 @@ def _with_blade(parameters: SystemParameters, **changes) -> SystemParameters:
     return replace(parameters, blade=replace(parameters.blade, **changes))
 
 
+def _with_elastic_blade(parameters: SystemParameters, **changes) -> SystemParameters:
+    return replace(parameters, elastic_blade=replace(parameters.elastic_blade, **changes))
+
+
 def _with_section_table_scaled(parameters: SystemParameters, column: str, factor: float) -> SystemParameters:
     table = parameters.blade.section_table
     scaled_table = replace(table, **{column: getattr(table, column) * factor})
@@ -230,22 +205,20 @@ def build_variations(baseline: SystemParameters) -> tuple[Variation, ...]:
     # Mass radius of gyration k_m (I_c = m k_m^2): assumed 0.25 of the XV-15 chord; a solid aerofoil gives ~0.2-0.3
     # chord, a blade with a leading-edge weight and a trailing-edge box more: -+30 %. It sets the blade torsional
     # inertia and the propeller moment, so the blade torsion frequency.
-    baseline_gyration = rotating_beam.XV15_MASS_RADIUS_OF_GYRATION
+    baseline_gyration = baseline.elastic_blade.mass_radius_of_gyration
     for factor in (0.7, 1.3):
         value = factor * baseline_gyration
         variations.append(Variation(
             "k_m mass radius of gyration", f"x{factor:.1f} ({value:.4f} m)", "m", value, baseline_gyration,
-            _unchanged, False,
-            module_constant_patch=ModuleConstantPatch(rotating_beam, "XV15_MASS_RADIUS_OF_GYRATION", value),
+            lambda p, value=value: _with_elastic_blade(p, mass_radius_of_gyration=value), False,
             in_quick_set=factor == 1.3))
     # Thickness-wise mass moment I_t as a fraction of I_c: assumed 0 (thin section). For a section of thickness ratio
     # t/c it is ~(t/c)^2 x a shape factor: ~0.02-0.05 outboard (t/c 12-18 %), more at the thick root: 0.05 and 0.15.
-    baseline_fraction = rotating_beam.XV15_THICKNESSWISE_MASS_MOMENT_FRACTION
+    baseline_fraction = baseline.elastic_blade.thicknesswise_mass_moment_fraction
     for fraction in (0.05, 0.15):
         variations.append(Variation(
-            "I_t / I_c fraction", f"{fraction:.2f}", "-", fraction, baseline_fraction, _unchanged, False,
-            module_constant_patch=ModuleConstantPatch(rotating_beam, "XV15_THICKNESSWISE_MASS_MOMENT_FRACTION",
-                                                      fraction),
+            "I_t / I_c fraction", f"{fraction:.2f}", "-", fraction, baseline_fraction,
+            lambda p, fraction=fraction: _with_elastic_blade(p, thicknesswise_mass_moment_fraction=fraction), False,
             in_quick_set=fraction == 0.15))
     # Blade torsional stiffness GJ (deck column, x1.5 scaling of the two-bladed rotor): the deck value is not checked
     # against a measured torsion frequency, and the pitch-link / control-system flexibility (not modelled) lowers the
@@ -348,18 +321,14 @@ def _blade_frequencies(parameters: SystemParameters, sweep: SweepResult) -> Blad
 
 def measure_variation(variation: Variation, baseline: SystemParameters, inflow_ratios: np.ndarray) -> VariationResult:
     parameters = variation.change_parameters(baseline)
-    patch = variation.module_constant_patch
-    with patch.applied() if patch is not None else contextlib.nullcontext():
-        sweep, elastic = _timed_sweep(_elastic_model(parameters, variation.elastic_model_options), inflow_ratios,
-                                      "elastic")
-        frequencies = _blade_frequencies(parameters, sweep)
+    sweep, elastic = _timed_sweep(_elastic_model(parameters, variation.elastic_model_options), inflow_ratios,
+                                  "elastic")
+    frequencies = _blade_frequencies(parameters, sweep)
     rigid = None
     if variation.affects_rigid_model:
         _, rigid = _timed_sweep(build_model(parameters, "rigid"), inflow_ratios, "rigid")
     how_applied = "dataclasses.replace"
-    if patch is not None:
-        how_applied = patch.description()
-    elif not variation.elastic_model_options.is_default:
+    if not variation.elastic_model_options.is_default:
         options = variation.elastic_model_options
         how_applied = (f"ElasticBladeModel(mode_count={options.mode_count}, "
                        f"torsion_mode_count={options.torsion_mode_count})")
@@ -457,8 +426,7 @@ def print_table(report: SensitivityReport) -> None:
         frequencies = row.elastic_blade_frequencies
         frequency_text = f"{_optional_text(frequencies.lag_per_rev)}/{_optional_text(frequencies.torsion_per_rev)}"
         wall = elastic.wall_time_seconds + (0.0 if rigid is None else rigid.wall_time_seconds)
-        marker = " *" if row.how_applied.startswith("monkeypatch") else ""
-        print(f"{row.input_name:<30}{(row.value_text + marker):<22}"
+        print(f"{row.input_name:<30}{row.value_text:<22}"
               f"{_ratio_text(elastic.chord_critical_inflow_ratio):>8}"
               f"{_delta_text(elastic.chord_critical_inflow_ratio, base.elastic.chord_critical_inflow_ratio):>9}"
               f"{torsion:>9}"
@@ -471,9 +439,6 @@ def print_table(report: SensitivityReport) -> None:
                 continue
             listed = ", ".join(_instability_text(other) for other in values.other_instabilities)
             print(f"  {row.input_name} {row.value_text}, {model_name}: other unstable modes: {listed}")
-    patched = sorted({row.how_applied for row in report.variations if row.how_applied.startswith("monkeypatch")})
-    for text in patched:
-        print(f"  * {text}")
     print()
     print("Linear sensitivities of the elastic values (row against baseline; torsion = first 1/rev divergence) and the "
           "input value that would reach the paper's elastic value if linear")
@@ -515,7 +480,7 @@ def main() -> None:
               f"({time.perf_counter() - start:.0f} s elapsed)", file=sys.stderr, flush=True)
         results.append(measure_variation(variation, baseline_parameters, inflow_ratios))
     report = SensitivityReport(
-        arguments.inflow, arguments.quick, str(Path(rotating_beam.__file__).resolve().parent),
+        arguments.inflow, arguments.quick, str(Path(sim.__file__).resolve().parent),
         PAPER_ELASTIC_CHORD_CRITICAL, PAPER_ELASTIC_TORSION_CRITICAL, baseline, tuple(results),
         tuple(sensitivity_of(result, baseline) for result in results),
     )

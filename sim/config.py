@@ -25,6 +25,7 @@ from sim.parameters import (
     AirParameters,
     BladeParameters,
     Check,
+    ElasticBladeParameters,
     PylonParameters,
     RigidBladeParameters,
     RotorParameters,
@@ -41,6 +42,7 @@ EMBEDDED_PREFIX = "embedded:"  # a section table shipped with the package, e.g. 
 _GROUPS: dict[str, type] = {
     "rotor": RotorParameters,
     "blade": BladeParameters,
+    "elastic_blade": ElasticBladeParameters,
     "rigid_blade": RigidBladeParameters,
     "wing": WingParameters,
     "pylon": PylonParameters,
@@ -149,6 +151,7 @@ def load_config(path: str | Path | None = None, overrides: dict | None = None) -
         name=str(name),
         rotor=RotorParameters(**groups["rotor"]),
         blade=BladeParameters(**blade_values),
+        elastic_blade=ElasticBladeParameters(**groups["elastic_blade"]),
         rigid_blade=RigidBladeParameters(**groups["rigid_blade"]),
         wing=WingParameters(**groups["wing"]),
         pylon=PylonParameters(**groups["pylon"]),
@@ -341,11 +344,24 @@ def _check_consistency(parameters: SystemParameters, origin: dict) -> None:
         raise ConfigError(
             f"{origin[('rigid_blade', 'hinge_offset')][0]}: rigid_blade.hinge_offset must lie inside the root cut-out"
         )
+    elastic = parameters.elastic_blade
+    first_station = float(parameters.blade.section_table.radius_fraction[0])
+    if not first_station < elastic.pitch_bearing_radius_fraction <= rotor.root_cutout:
+        raise ConfigError(
+            f"{origin[('elastic_blade', 'pitch_bearing_radius_fraction')][0]}: "
+            f"'elastic_blade.pitch_bearing_radius_fraction' is {elastic.pitch_bearing_radius_fraction!r}; the pitch "
+            f"bearing must lie outboard of the blade root (the first section-table station, r/R = {first_station:.4g}) "
+            f"and not outboard of the root cut-out (rotor.root_cutout = {rotor.root_cutout:.4g}), where the "
+            "aerodynamic stations start pitched by the collective"
+        )
     try:  # the elastic blade's section data: the mass-centre offset must fit the assumed chordwise inertia
         xv15_section_properties(parameters)
     except BeamModelError as error:
         key = ("blade", "mass_centre_forward_of_elastic_axis")
-        raise ConfigError(f"{origin[key][0]}: 'blade.mass_centre_forward_of_elastic_axis': {error}") from None
+        raise ConfigError(
+            f"{origin[key][0]}: 'blade.mass_centre_forward_of_elastic_axis' (with "
+            f"'elastic_blade.mass_radius_of_gyration' from {origin[('elastic_blade', 'mass_radius_of_gyration')][0]}): "
+            f"{error}") from None
 
 
 def _portable_value(group: str, key: str, value, unit_system: str | None, directory: Path):

@@ -4,9 +4,10 @@ nonlinear residual with the same contract as ``sim.rigid_blade_model.RigidBladeM
 Coordinates (``sim.dofs.elastic_blade_layout``): the six wing-tip DOFs, ``rotor_azimuth``, ``teeter`` beta_T, then
 per blade m its modal coordinates ``mode_<k>_<m>`` eta_k (k = 1 .. mode_count).
 
-Blade structure. Each blade is the 15-DOF rotating-beam FE of ``sim.rotating_beam`` (XV-15 deck,
-``xv15_section_properties``, ``xv15_blade_mesh``: clamped at the first deck station, which is the rotor centre for
-the baseline deck; collective applied outboard of the pitch bearing). Its modes are computed at a reference
+Blade structure. Each blade is the 15-DOF rotating-beam FE of ``sim.rotating_beam`` (section table in the XV-15 deck
+format with the section data of ``elastic_blade``, ``xv15_section_properties``, ``xv15_blade_mesh``: clamped at the
+first table station, which is the rotor centre for the baseline deck; collective applied outboard of the pitch bearing
+``elastic_blade.pitch_bearing_radius_fraction``). Its modes are computed at a reference
 collective ``modal_collective`` from K_s = K_elastic + K_tension + K_propeller (+ the offsets' K) and the mass M,
 mass-normalised (Phi^T M Phi = I; their axial DOFs dropped); by default three mainly flap-lag and two mainly torsion
 modes (paper IV). They are a Ritz basis: a model at another collective keeps them (``with_operating_point``) with the modal structural stiffness
@@ -87,7 +88,6 @@ from sim.beam_element import (
     FLAP_DOFS,
     LAG_DOFS,
     TORSION_DOFS,
-    ControlPitch,
     SpanwiseSectionProperties,
     centrifugal_tension,
     gauss_legendre_on_interval,
@@ -96,7 +96,7 @@ from sim.beam_element import (
 from sim.dofs import DofKind, DofLayout, elastic_blade_layout
 from sim.errors import WhirlflutterError
 from sim.frames import hub_rotating
-from sim.parameters import HubType, SystemParameters
+from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, HubType, SystemParameters
 from sim.rigid_blade_model import (
     AERODYNAMIC_STATIONS,
     OperatingPoint,
@@ -105,17 +105,17 @@ from sim.rigid_blade_model import (
     SceneGeometry,
 )
 from sim.rotating_beam import (
-    XV15_PITCH_BEARING_RADIUS_FRACTION,
     ModeKind,
     RootBoundary,
     RotatingBeamModel,
     assemble_rotating_beam,
+    blade_control_pitch,
+    pitch_bearing_radius,
     xv15_blade_mesh,
     xv15_section_properties,
 )
 from sim.system_parts import LayoutIndices, rigid_body_rotation_forces, section_aerodynamics, wing_line, wing_parts, wing_tip_motion
 
-XV15_BLADE_CHORD = 14.0 * 0.0254  # [m], reference/README.md: the deck's blade; its offsets scale with the chord
 DEFAULT_MODE_COUNT = 5  # paper IV: five modes, three mainly flap-lag and two mainly torsion
 DEFAULT_TORSION_MODE_COUNT = 2
 DEFAULT_ELEMENT_COUNT = 10
@@ -128,10 +128,9 @@ def blade_beam(parameters: SystemParameters, collective: float, element_count: i
                section: SpanwiseSectionProperties | None = None) -> RotatingBeamModel:
     """The rotating-beam FE of one blade at ``collective`` (at 0.75 R) [rad], clamped at the first deck station
     (section data ``xv15_section_properties`` unless ``section`` is given)."""
-    radius = parameters.rotor.radius
     return assemble_rotating_beam(
         xv15_section_properties(parameters) if section is None else section,
-        ControlPitch(float(collective), XV15_PITCH_BEARING_RADIUS_FRACTION * radius),
+        blade_control_pitch(parameters, collective),
         parameters.rotor.rotational_speed,
         xv15_blade_mesh(parameters, element_count),
         RootBoundary.CLAMPED,
@@ -313,8 +312,8 @@ class BladeModalBasis:
         beam = blade_beam(parameters, collective, element_count)
         structural = (beam.elastic_stiffness + beam.tension_stiffness + beam.propeller_moment_stiffness
                       + beam.mass_centre_offset_stiffness + beam.tension_centre_offset_stiffness)
-        coupling_pitch = quadrature.coupling_pretwist + ControlPitch(
-            float(collective), XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius).at(quadrature.coupling_radius)
+        coupling_pitch = quadrature.coupling_pretwist + blade_control_pitch(parameters, collective).at(
+            quadrature.coupling_radius)
         if deflection is not None:
             structural = structural + _coupling_tangent_stiffness(beam, quadrature, coupling_pitch, deflection,
                                                                   collective)
@@ -392,7 +391,7 @@ class BladeModalBasis:
             return np.stack([mean, 0.5 * (values[0] - values[2]), values[1] - mean])
 
         stiffness_terms, load_terms = decomposition(structure), decomposition(loads)
-        outboard = (quadrature.coupling_radius >= XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius)
+        outboard = quadrature.coupling_radius >= pitch_bearing_radius(parameters)
         return cls(
             float(collective), beam, shapes, np.sqrt(np.maximum(values, 0.0)), kinds,
             stiffness_terms, load_terms, torsion_mass,
@@ -509,12 +508,14 @@ def _coupling_tangent_stiffness(beam: RotatingBeamModel, quadrature: BladeQuadra
 
 
 def _same_blade_structure(first: SystemParameters, second: SystemParameters) -> bool:
-    """True when the blade FE of both parameter sets is the same (section table, radius, rotor speed)."""
+    """True when the blade FE of both parameter sets is the same (section table, its offsets and the elastic-blade
+    data, radius, rotor speed)."""
     a, b = first.blade.section_table, second.blade.section_table
     names = ("radius_fraction", "mass_per_length", "flap_bending_stiffness", "lag_bending_stiffness",
              "torsional_stiffness", "twist")
     offsets = ("mass_centre_forward_of_elastic_axis", "tension_centre_forward_of_elastic_axis")
     return (first.rotor.radius == second.rotor.radius and first.rotor.rotational_speed == second.rotor.rotational_speed
+            and first.elastic_blade == second.elastic_blade
             and all(getattr(first.blade, name) == getattr(second.blade, name) for name in offsets)
             and all(np.array_equal(getattr(a, name), getattr(b, name)) for name in names))
 
@@ -575,7 +576,7 @@ class _SharedData:
         edges = np.unique(np.concatenate([
             beam.node_radius,
             section.radius[(section.radius > beam.node_radius[0]) & (section.radius < beam.node_radius[-1])],
-            [XV15_PITCH_BEARING_RADIUS_FRACTION * rotor.radius],
+            [pitch_bearing_radius(parameters)],
         ]))
         points, weights = gauss_legendre_on_interval(edges[:-1], edges[1:], MASS_QUADRATURE_POINTS)
         self.point_radius = points.ravel()
@@ -592,12 +593,12 @@ class _SharedData:
         self.station_weight = 0.5 * gauss_weights * (rotor.radius - start)
         table = parameters.blade.section_table
         self.station_twist = (table.interpolate("twist", self.station_radius / rotor.radius)
-                              - table.interpolate("twist", np.array([0.75]))[0])
-        # aerodynamic centre (quarter chord) ahead of the elastic axis: deck value (fraction of R of the XV-15 blade)
-        # scaled with the chord of this blade, so the chordwise fraction is the XV-15's
+                              - table.interpolate("twist", np.array([COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0])
+        # aerodynamic centre (quarter chord) ahead of the elastic axis: the table's value (a fraction of R of the blade
+        # it describes) scaled with the chord of this blade, so the chordwise fraction is the table blade's
         self.station_centre_forward = (-table.interpolate("quarter_chord_aft_of_elastic_axis", self.station_radius / rotor.radius)
-                                       * rotor.radius * parameters.blade_chord / XV15_BLADE_CHORD)
-        element_edges = np.unique(np.concatenate([beam.node_radius, [XV15_PITCH_BEARING_RADIUS_FRACTION * rotor.radius]]))
+                                       * rotor.radius * parameters.blade_chord / parameters.elastic_blade.section_table_chord)
+        element_edges = np.unique(np.concatenate([beam.node_radius, [pitch_bearing_radius(parameters)]]))
         coupling, coupling_weights = gauss_legendre_on_interval(element_edges[:-1], element_edges[1:],
                                                                 COUPLING_QUADRATURE_POINTS)
         coupling, coupling_weights = coupling.ravel(), coupling_weights.ravel()
@@ -610,7 +611,7 @@ class _SharedData:
             centrifugal_tension(section, self.point_radius, rotor.rotational_speed)
             * section.interpolate("tension_centre_offset", self.point_radius) * weights.ravel(),
             section.interpolate("pretwist", points).ravel(),
-            (self.point_radius >= XV15_PITCH_BEARING_RADIUS_FRACTION * rotor.radius).astype(float),
+            (self.point_radius >= pitch_bearing_radius(parameters)).astype(float),
         )
         omega = rotor.rotational_speed
         teeter_nu = rotor.teeter_frequency_factor * rotor.teeter_frequency_per_rev

@@ -58,6 +58,9 @@ class MachCorrection(Enum):
     PRANDTL_GLAUERT = "prandtl_glauert"
 
 
+COLLECTIVE_REFERENCE_RADIUS_FRACTION = 0.75  # r/R where the collective pitch is measured (both blade models, trim)
+
+
 class InducedInflow(Enum):
     """Induced inflow model: none, or uniform momentum-theory inflow from the trim thrust (frozen in perturbation)."""
 
@@ -134,6 +137,25 @@ class BladeParameters:
 
 
 @dataclass(frozen=True)
+class ElasticBladeParameters:
+    """Section and root data of the elastic-blade model that the section table does not give.
+
+    ``pitch_bearing_radius_fraction``: r/R of the pitch bearing; the collective (and the pitch-flap coupling) pitch
+    the blade outboard of it, the yoke inboard does not pitch. ``mass_radius_of_gyration`` k_m [m]: the chordwise mass
+    moment per length about the elastic axis is I_c = m k_m^2. ``thicknesswise_mass_moment_fraction`` I_t / I_c
+    (I_t = int zeta^2 dm through the thickness). ``axial_stiffness`` EA [N], uniform. ``section_table_chord`` [m]: the
+    chord of the blade the section table describes; its chordwise offsets (the quarter chord) are scaled by
+    ``SystemParameters.blade_chord`` / this chord.
+    """
+
+    pitch_bearing_radius_fraction: float = spec(None, Check.FRACTION)
+    mass_radius_of_gyration: float = spec("length", Check.POSITIVE)
+    thicknesswise_mass_moment_fraction: float = spec(None, Check.UNIT_INTERVAL)
+    axial_stiffness: float = spec("axial_stiffness", Check.POSITIVE)
+    section_table_chord: float = spec("length", Check.POSITIVE)
+
+
+@dataclass(frozen=True)
 class RigidBladeParameters:
     """The rigid-blade model of the paper's Refs. 21-22: hinge springs and a prescribed lag frequency table."""
 
@@ -195,6 +217,7 @@ class SystemParameters:
     name: str
     rotor: RotorParameters
     blade: BladeParameters
+    elastic_blade: ElasticBladeParameters
     rigid_blade: RigidBladeParameters
     wing: WingParameters
     pylon: PylonParameters

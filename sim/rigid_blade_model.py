@@ -29,7 +29,7 @@ from sim import jets
 from sim.aerodynamics import SectionAerodynamics
 from sim.dofs import DofKind, DofLayout, rigid_blade_layout
 from sim.frames import hub_rotating
-from sim.parameters import HubType, SystemParameters
+from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, HubType, SystemParameters
 from sim.system_parts import (
     LayoutIndices,
     rigid_body_rotation_forces,
@@ -84,7 +84,7 @@ class RigidBladeProperties:
         points, weights = np.polynomial.legendre.leggauss(AERODYNAMIC_STATIONS)
         start = rotor.root_cutout * radius
         station_r = start + 0.5 * (points + 1.0) * (radius - start)
-        twist = table.interpolate("twist", station_r / radius) - table.interpolate("twist", np.array([0.75]))[0]
+        twist = table.interpolate("twist", station_r / radius) - table.interpolate("twist", np.array([COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0]
         omega2 = rotor.rotational_speed**2
         centrifugal = offset * first / second
         coning = (rigid.coning_frequency_per_rev**2 - 1.0 - centrifugal) * second * omega2

@@ -39,22 +39,10 @@ from sim.beam_element import (
     SpanwiseSectionProperties,
     rotating_beam_element_matrices,
 )
-from sim.parameters import SystemParameters
+from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, SystemParameters
 
 NODE_DOF_COUNT = 6
 DOFS_PER_ELEMENT_STRIDE = 9  # 6 node DOFs + 3 interior DOFs (u2, u3, phi2) per element
-
-# XV-15 blade (reference/README.md, TP-2004-212262): the pitch bearing, and the section data the CAMRAD deck
-# transcription does not give (ASSUMPTIONS, each with its reason; none is tuned to a frequency).
-XV15_PITCH_BEARING_RADIUS_FRACTION = 0.11  # reference/README: pitch bearing at 0.11 R; inboard (yoke) does not pitch
-XV15_COLLECTIVE_REFERENCE_RADIUS_FRACTION = 0.75  # collective measured at 0.75 R, as in sim.rigid_blade_model
-XV15_MASS_RADIUS_OF_GYRATION = 0.25 * 14.0 * 0.0254  # [m] ASSUMPTION: k_m = 0.25 chord of the 14 in XV-15 blade;
-# the 1.5x scaling of the two-bladed rotor multiplies mass per length (hence I_theta = m k_m^2) by 1.5 and keeps the
-# 3-bladed chord for k_m, so that the torsion frequency per rev is kept like every other (reference/README)
-XV15_THICKNESSWISE_MASS_MOMENT_FRACTION = 0.0  # ASSUMPTION: thin section, I_t = int zeta^2 dm << I_c = int eta^2 dm
-XV15_AXIAL_STIFFNESS = 2.0e8  # [N] ASSUMPTION: steel spar ~7 cm^2 (E = 200 GPa) x 1.5; enters only the axial modes,
-# which the linear matrices decouple from bending and torsion (apart from the unused Coriolis coupling)
-
 
 class RootBoundary(Enum):
     """Root condition of the blade at the root radius."""
@@ -448,54 +436,69 @@ def frequencies_versus_collective(
 
 
 def xv15_section_properties(parameters: SystemParameters) -> SpanwiseSectionProperties:
-    """Blade section properties of the (scaled) XV-15 deck of ``parameters`` (``blade.section_table``), SI.
+    """Blade section properties of the (scaled) section table of ``parameters`` (``blade.section_table``, XV-15 deck
+    format), SI.
 
-    From the table: m, EI_flap, EI_lag, GJ, twist. Pretwist is taken relative to 0.75 R so that the collective is
-    the pitch at 0.75 R (as in ``sim.rigid_blade_model``). Not in the deck (ASSUMPTIONS, module constants):
-    I_c = m k_m^2 with k_m = ``XV15_MASS_RADIUS_OF_GYRATION``, I_t = ``XV15_THICKNESSWISE_MASS_MOMENT_FRACTION`` I_c,
-    EA = ``XV15_AXIAL_STIFFNESS``. The chordwise offset of the quarter chord is not used by the structural matrices.
-    The mass-centre and tension-centre offsets are ``blade.mass_centre_forward_of_elastic_axis`` and
+    From the table: m, EI_flap, EI_lag, GJ, twist. Pretwist is taken relative to 0.75 R
+    (``COLLECTIVE_REFERENCE_RADIUS_FRACTION``) so that the collective is the pitch at 0.75 R (as in
+    ``sim.rigid_blade_model``). Not in the table, from ``elastic_blade``: I_c = m k_m^2 with k_m =
+    ``mass_radius_of_gyration``, I_t = ``thicknesswise_mass_moment_fraction`` I_c, EA = ``axial_stiffness``
+    (uniform). The chordwise offset of the quarter chord is not used by the structural matrices. The mass-centre and
+    tension-centre offsets are ``blade.mass_centre_forward_of_elastic_axis`` and
     ``blade.tension_centre_forward_of_elastic_axis`` (uniform; zero in the baseline: the deck gives neither).
     """
     table = parameters.blade.section_table
+    elastic = parameters.elastic_blade
     radius = table.radius_fraction * parameters.rotor.radius
-    reference_twist = float(table.interpolate("twist", np.array([XV15_COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0])
-    chordwise = table.mass_per_length * XV15_MASS_RADIUS_OF_GYRATION**2
+    reference_twist = float(table.interpolate("twist", np.array([COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0])
+    chordwise = table.mass_per_length * elastic.mass_radius_of_gyration**2
     return SpanwiseSectionProperties(
         radius=radius,
         mass_per_length=table.mass_per_length,
         flap_bending_stiffness=table.flap_bending_stiffness,
         lag_bending_stiffness=table.lag_bending_stiffness,
         torsional_stiffness=table.torsional_stiffness,
-        axial_stiffness=np.full(radius.size, XV15_AXIAL_STIFFNESS),
+        axial_stiffness=np.full(radius.size, elastic.axial_stiffness),
         chordwise_mass_moment=chordwise,
-        thicknesswise_mass_moment=XV15_THICKNESSWISE_MASS_MOMENT_FRACTION * chordwise,
+        thicknesswise_mass_moment=elastic.thicknesswise_mass_moment_fraction * chordwise,
         pretwist=table.twist - reference_twist,
         mass_centre_offset=np.full(radius.size, parameters.blade.mass_centre_forward_of_elastic_axis),
         tension_centre_offset=np.full(radius.size, parameters.blade.tension_centre_forward_of_elastic_axis),
     )
 
 
+def pitch_bearing_radius(parameters: SystemParameters) -> float:
+    """Radius of the pitch bearing [m]: ``elastic_blade.pitch_bearing_radius_fraction`` R."""
+    return parameters.elastic_blade.pitch_bearing_radius_fraction * parameters.rotor.radius
+
+
+def blade_control_pitch(parameters: SystemParameters, collective: float) -> ControlPitch:
+    """The collective ``collective`` [rad] (at 0.75 R) applied at the pitch bearing of ``parameters``."""
+    return ControlPitch(float(collective), pitch_bearing_radius(parameters))
+
+
 def xv15_blade_mesh(parameters: SystemParameters, element_count: int) -> np.ndarray:
-    """Node radii [m] for the XV-15 blade clamped at the first deck station, with a node at the pitch bearing."""
+    """Node radii [m] for the blade of ``parameters`` clamped at the first section-table station, with a node at the
+    pitch bearing."""
     radius = parameters.rotor.radius
     table = parameters.blade.section_table
     return blade_mesh(float(table.radius_fraction[0] * radius), float(table.radius_fraction[-1] * radius),
-                      element_count, (XV15_PITCH_BEARING_RADIUS_FRACTION * radius,))
+                      element_count, (pitch_bearing_radius(parameters),))
 
 
 def xv15_frequencies_versus_collective(
     parameters: SystemParameters, collectives: np.ndarray, element_count: int, mode_count: int = 8
 ) -> CollectiveFrequencyTable:
-    """Rotating (Omega = ``rotor.rotational_speed``) in-vacuo frequencies of the XV-15 blade of ``parameters``,
-    cantilevered at the first deck station, versus collective at 0.75 R [rad] applied outboard of the pitch bearing
-    (0.11 R): the structural flap-lag coupling of eq 13 as the principal axes turn with pitch."""
+    """Rotating (Omega = ``rotor.rotational_speed``) in-vacuo frequencies of the blade of ``parameters``,
+    cantilevered at the first section-table station, versus collective at 0.75 R [rad] applied outboard of the pitch
+    bearing (``elastic_blade.pitch_bearing_radius_fraction``): the structural flap-lag coupling of eq 13 as the
+    principal axes turn with pitch."""
     return frequencies_versus_collective(
         xv15_section_properties(parameters),
         collectives,
         parameters.rotor.rotational_speed,
         xv15_blade_mesh(parameters, element_count),
-        XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius,
+        pitch_bearing_radius(parameters),
         RootBoundary.CLAMPED,
         mode_count,
     )

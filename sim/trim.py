@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim.errors import TrimError
-from sim.parameters import InducedInflow
+from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, InducedInflow
 from sim.rigid_blade_model import OperatingPoint
 
 NEWTON_TOLERANCE = 1e-10  # on the increment of the scaled unknowns
@@ -86,7 +86,7 @@ def trim_windmill(model, inflow_ratio: float, *, initial_collective: float | Non
             model = initial.model  # the same system in the coordinates of ``initial.displacement`` (its modes)
     else:
         state = np.zeros(n)
-        collective = math.atan2(inflow_ratio, 0.75) if initial_collective is None else initial_collective
+        collective = math.atan2(inflow_ratio, COLLECTIVE_REFERENCE_RADIUS_FRACTION) if initial_collective is None else initial_collective
         induced = 0.0
     unknowns = np.concatenate([state[unknown_dofs], [collective], [induced] if with_inflow else []])
     steps = np.concatenate([np.full(count, 1e-7), [1e-7], [1e-6 * max(speed, 1.0)] if with_inflow else []])

@@ -37,7 +37,6 @@ from sim.rotating_beam import (
     xv15_blade_mesh,
     xv15_frequencies_versus_collective,
     xv15_section_properties,
-    XV15_PITCH_BEARING_RADIUS_FRACTION,
 )
 
 # a uniform test beam: length, mass per length, flap bending stiffness (SI); omega_ref = sqrt(EI / (m L^4))
@@ -517,7 +516,7 @@ def test_twisted_xv15_blade_flap_lag_coupling_agrees_with_the_shooting_solution(
     solution; the FE error at this mesh (kinks of the deck between nodes) is below 2e-5."""
     omega = parameters.rotor.rotational_speed
     table = xv15_section_properties(parameters)
-    bearing = XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius
+    bearing = parameters.elastic_blade.pitch_bearing_radius_fraction * parameters.rotor.radius
     collective = math.radians(collective_deg)
     model = assemble_rotating_beam(table, ControlPitch(collective, bearing), omega,
                                    xv15_blade_mesh(parameters, 80), RootBoundary.CLAMPED)

@@ -1,5 +1,6 @@
 """Configuration loading: the embedded baseline holds Table 1 of the paper; bad input names the key and file."""
 
+import dataclasses
 import math
 import subprocess
 import sys
@@ -110,3 +111,76 @@ def test_cli_rejects_bad_config_with_exit_code_2_and_writes_nothing(tmp_path):
     assert run.returncode == 2
     assert run.stderr.count("\n") == 1 and "wing.semispan" in run.stderr
     assert not out.exists()
+
+
+def test_elastic_blade_table_holds_the_xv15_data_and_the_documented_assumptions():
+    """[elastic_blade] of the baseline: pitch bearing at 0.11 R and the 14 in chord of the deck's XV-15 blade
+    (reference/README, TP-2004-212262), k_m = 0.25 x 14 in, I_t / I_c = 0 and EA = 2.0e8 N (the assumptions written
+    next to them), converted exactly: the blade FE and the aerodynamic-centre offsets of the elastic model equal, bit
+    for bit, those built from these numbers written out here."""
+    import numpy as np
+
+    from sim.beam_element import ControlPitch
+    from sim.elastic_blade_model import ElasticBladeModel, blade_beam
+    from sim.rigid_blade_model import OperatingPoint
+    from sim.rotating_beam import RootBoundary, assemble_rotating_beam, xv15_blade_mesh, xv15_section_properties
+
+    p = load_config().parameters
+    elastic = p.elastic_blade
+    inch = 0.0254
+    assert elastic.pitch_bearing_radius_fraction == 0.11
+    assert elastic.mass_radius_of_gyration == 0.25 * 14.0 * inch
+    assert elastic.thicknesswise_mass_moment_fraction == 0.0
+    assert elastic.axial_stiffness == 2.0e8
+    assert elastic.section_table_chord == 14.0 * inch
+    table = p.blade.section_table
+    section = xv15_section_properties(p)
+    chordwise = table.mass_per_length * (0.25 * 14.0 * inch) ** 2
+    written_out = dataclasses.replace(section, chordwise_mass_moment=chordwise,
+                                      thicknesswise_mass_moment=0.0 * chordwise,
+                                      axial_stiffness=np.full(table.radius_fraction.size, 2.0e8))
+    for collective in (0.0, 0.6):
+        beam = blade_beam(p, collective)
+        reference = assemble_rotating_beam(written_out, ControlPitch(collective, 0.11 * p.rotor.radius),
+                                           p.rotor.rotational_speed, xv15_blade_mesh(p, 10), RootBoundary.CLAMPED)
+        for part in ("stiffness", "mass", "coriolis", "load"):
+            assert np.array_equal(getattr(beam, part), getattr(reference, part))
+    model = ElasticBladeModel(p, OperatingPoint(1.2, 0.6, 0.0))
+    radius = model._shared.station_radius
+    expected = (-table.interpolate("quarter_chord_aft_of_elastic_axis", radius / p.rotor.radius) * p.rotor.radius
+                * p.blade_chord / (14.0 * inch))
+    assert np.array_equal(model._shared.station_centre_forward, expected)
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("[elastic_blade]\nmass_radius_of_gyraton = \"3 in\"\n", ["elastic_blade.mass_radius_of_gyraton", "unknown"]),
+        ("[elastic_blade]\nmass_radius_of_gyration = 0.09\n", ["elastic_blade.mass_radius_of_gyration", "unit"]),
+        ("[elastic_blade]\nmass_radius_of_gyration = \"-3 in\"\n", ["elastic_blade.mass_radius_of_gyration",
+                                                                     "positive"]),
+        ("[elastic_blade]\naxial_stiffness = \"2e8 N*m\"\n", ["elastic_blade.axial_stiffness", "is not a unit of"]),
+        ("[elastic_blade]\nthicknesswise_mass_moment_fraction = 1.5\n",
+         ["elastic_blade.thicknesswise_mass_moment_fraction", "[0, 1]"]),
+        ("[elastic_blade]\nsection_table_chord = \"0 in\"\n", ["elastic_blade.section_table_chord", "positive"]),
+        ("[elastic_blade]\npitch_bearing_radius_fraction = \"0.11\"\n",
+         ["elastic_blade.pitch_bearing_radius_fraction", "pure number"]),
+        # the pitch bearing must lie on the blade, inboard of the pitched aerodynamic stations
+        ("[elastic_blade]\npitch_bearing_radius_fraction = 0.2\n",
+         ["elastic_blade.pitch_bearing_radius_fraction", "root cut-out"]),
+        ("[elastic_blade]\npitch_bearing_radius_fraction = 0.0\n",
+         ["elastic_blade.pitch_bearing_radius_fraction", "outboard of the blade root"]),
+        # a radius of gyration too small for the mass-centre offset (I_c >= m e_g^2) names both keys
+        ("[elastic_blade]\nmass_radius_of_gyration = \"0.5 in\"\n[blade]\n"
+         "mass_centre_forward_of_elastic_axis = \"1 in\"\n",
+         ["blade.mass_centre_forward_of_elastic_axis", "elastic_blade.mass_radius_of_gyration", "parallel-axis"]),
+    ],
+)
+def test_bad_elastic_blade_input_names_key_and_file(tmp_path, text, words):
+    path = _write(tmp_path, text)
+    with pytest.raises(ConfigError) as error:
+        load_config(path)
+    message = str(error.value)
+    assert str(path) in message
+    for word in words:
+        assert word in message
