@@ -645,7 +645,10 @@ class ElasticBladeModel:
         self.blade_count = rotor.blade_count
         self.teetering = True
         self.mode_count = mode_count
-        # modal structural damping of the blade modes: the configuration's blade.structural_damping_ratio unless given
+        # modal structural damping of the blade modes: the configuration's blade.structural_damping_ratio unless given;
+        # the argument itself is kept, so that a model with other parameters keeps a given value and otherwise follows
+        # the configuration
+        self._blade_damping_ratio_argument = blade_damping_ratio
         if blade_damping_ratio is None:
             blade_damping_ratio = parameters.blade.structural_damping_ratio
         self.blade_damping_ratio = blade_damping_ratio
@@ -719,14 +722,17 @@ class ElasticBladeModel:
         a new model or from ``about_trim_deflection``."""
         basis = self._basis
         return ElasticBladeModel(self.parameters, operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
-                                 blade_damping_ratio=self.blade_damping_ratio,
+                                 blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
                                  _shared=self._shared, _basis=basis)
 
     def with_parameters(self, parameters: SystemParameters) -> "ElasticBladeModel":
         """The system with other parameters (a what-if change mid-run) in the same coordinates: the blade modes of
         this model are kept as a Ritz basis and every matrix is projected on them again with the new data (the
-        modes themselves when the blade structure is unchanged), so a state keeps its physical meaning."""
+        modes themselves when the blade structure is unchanged), so a state keeps its physical meaning. Every
+        constructor choice is kept (in vacuo, mode, torsion-mode and element counts, modes about the trim
+        deflection, and a blade damping ratio given to the constructor; without one the damping is the new
+        ``blade.structural_damping_ratio``)."""
         shared = _SharedData(parameters, self.layout, self.mode_count, self._shared.torsion_mode_count,
                              self._shared.element_count)
         basis = self._basis
@@ -734,7 +740,8 @@ class ElasticBladeModel:
             basis = BladeModalBasis.build(parameters, basis.collective, self.mode_count, shared.torsion_mode_count,
                                           shared.element_count, shared.quadrature, shapes=basis.shapes)
         return ElasticBladeModel(parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
-                                 blade_damping_ratio=None, modes_about_trim_deflection=self.modes_about_trim_deflection,
+                                 blade_damping_ratio=self._blade_damping_ratio_argument,
+                                 modes_about_trim_deflection=self.modes_about_trim_deflection,
                                  _shared=shared, _basis=basis)
 
     def blade_deflection(self, displacement: np.ndarray) -> np.ndarray:
@@ -761,7 +768,8 @@ class ElasticBladeModel:
         mapped = q.copy()
         mapped[shared.mode_indices] = (deflected.shapes.T @ deflected.beam.mass @ blade_deflections).T
         model = ElasticBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
-                                  blade_damping_ratio=self.blade_damping_ratio, modes_about_trim_deflection=True,
+                                  blade_damping_ratio=self._blade_damping_ratio_argument,
+                                  modes_about_trim_deflection=True,
                                   _shared=shared, _basis=deflected)
         return model, mapped
 

@@ -1,6 +1,7 @@
 """Elastic-blade model: in-vacuo rotating blade frequencies against the full rotating-beam FE, the 1/rev teeter mode,
 windmill trim, stability labels and wing modes against the rigid model."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -80,6 +81,31 @@ def test_modes_are_kept_and_the_modal_stiffness_follows_the_collective(parameter
         expected = basis.shapes.T @ (beam.elastic_stiffness + beam.propeller_moment_stiffness) @ basis.shapes
         block = moved.linear_stiffness[np.ix_(moved._shared.mode_indices[0], moved._shared.mode_indices[0])]
         assert np.allclose(block, expected, rtol=1e-12, atol=1e-9 * np.abs(expected).max())
+
+
+def test_with_parameters_keeps_every_constructor_choice(parameters):
+    """A what-if change of parameters keeps the model's construction: in vacuo, mode, torsion-mode and element counts,
+    modes about the trim deflection and a blade damping ratio given to the constructor, whose modal damping
+    2 zeta omega_k of every blade mode is then that of the given ratio, not the configuration's; a model built without
+    one follows the new blade.structural_damping_ratio."""
+    other = dataclasses.replace(parameters, wing=dataclasses.replace(parameters.wing, structural_loss_factor=0.01),
+                                blade=dataclasses.replace(parameters.blade, structural_damping_ratio=0.02))
+    model = ElasticBladeModel(parameters, OperatingPoint(1.0, 0.5, 0.0), vacuum=True, mode_count=6,
+                              torsion_mode_count=1, element_count=12, blade_damping_ratio=0.0,
+                              modes_about_trim_deflection=False)
+    changed = model.with_parameters(other)
+    assert changed.vacuum and changed.mode_count == 6 and not changed.modes_about_trim_deflection
+    assert changed._shared.torsion_mode_count == 1 and changed._shared.element_count == 12
+    assert changed.blade_damping_ratio == 0.0
+    for block in changed._shared.mode_indices:
+        assert np.all(changed.linear_damping[np.ix_(block, block)] == 0.0)
+    following = ElasticBladeModel(parameters, OperatingPoint(1.0, 0.5, 0.0)).with_parameters(other)
+    assert following.blade_damping_ratio == 0.02
+    block = following._shared.mode_indices[0]
+    expected = np.diag(2.0 * 0.02 * following.modal_basis.frequency)
+    assert np.array_equal(following.linear_damping[np.ix_(block, block)], expected)
+    assert following.with_collective(0.6).blade_damping_ratio == 0.02
+    assert changed.with_collective(0.6).blade_damping_ratio == 0.0
 
 
 def test_partial_velocities_give_the_generalised_forces_of_virtual_work(parameters):
