@@ -221,8 +221,9 @@ def build_variations(baseline: SystemParameters) -> tuple[Variation, ...]:
             lambda p, fraction=fraction: _with_elastic_blade(p, thicknesswise_mass_moment_fraction=fraction), False,
             in_quick_set=fraction == 0.15))
     # Blade torsional stiffness GJ (deck column, x1.5 scaling of the two-bladed rotor): the deck value is not checked
-    # against a measured torsion frequency, and the pitch-link / control-system flexibility (not modelled) lowers the
-    # effective root torsion stiffness: x0.7 (softer, control flexibility) and x1.5 (stiffer).
+    # against a measured torsion frequency, and the pitch-link / control-system flexibility (elastic_blade.
+    # torsion_restraint, not in the baseline; bench/bench_control_stiffness.py) lowers the effective root torsion
+    # stiffness: x0.7 (softer, control flexibility) and x1.5 (stiffer).
     for factor in (0.7, 1.5):
         variations.append(Variation(
             "GJ blade torsion stiffness", f"x{factor:.1f}", "factor", factor, 1.0,

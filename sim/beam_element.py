@@ -87,6 +87,12 @@ expanded to second order: the tension-centre offset load F_A = int T e_A (c N_v'
     - int T e_A phi (c w'' - s v'') dx,
 the tension-centre offset stiffness (v''-phi and w''-phi couplings, the classical T e_A terms of Hodges & Dowell).
 
+Control system (``ControlPitch.control_system_stiffness`` K_c): without it the torsion field runs continuously from
+the root through the pitch bearing (the yoke twists). With it the yoke inboard of the bearing does not pitch: the
+torsion shape functions of the elements inboard of the bearing are zero, so these elements carry no GJ, torsional
+inertia, propeller moment or offset-torsion terms, and the blade's torsion starts at the bearing node, where
+``sim.rotating_beam`` adds the spring U_c = K_c phi_bearing^2 / 2 to the elastic stiffness.
+
 Terms of Hodges & Dowell not represented here (they need section data the XV-15 deck does not give, or are
 nonlinear): the offset of the aerodynamic centre from the elastic axis (an aerodynamic term), the trapeze effect
 T k_A^2 phi'^2 and the pretwist-extension coupling EA k_A^2 th1' u' phi', warping, the moderate-deflection terms
@@ -100,6 +106,7 @@ properties, so the integrals of piecewise polynomial integrands are exact: with 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -326,14 +333,53 @@ class ControlPitch:
     ``pitch_bearing_radius`` [m]; inboard the structure (yoke, flexbeam) does not pitch.
 
     theta1(x) = theta_pretwist(x) + theta_control H(x - x_pitch_bearing)  (paper eq 9 without elastic torsion).
+
+    ``control_system_stiffness`` K_c [N m/rad] is how the blade is held in torsion:
+    - None: no control-system flexibility; the structure is continuous in torsion through the bearing (the yoke twists
+      with the blade's elastic torsion phi), which the root boundary holds;
+    - K_c > 0: the control system (pitch link) holds the blade at the bearing: the yoke inboard does not pitch, phi = 0
+      there (the torsion field of the elements inboard of the bearing is removed), and the blade's phi, which starts at
+      the bearing, is tied to the rigid control input by the torsion spring of strain energy
+          U_c = K_c phi(x_bearing+)^2 / 2.
     """
 
     collective: float
     pitch_bearing_radius: float = 0.0
+    control_system_stiffness: float | None = None
+
+    def __post_init__(self) -> None:
+        stiffness = self.control_system_stiffness
+        if stiffness is not None and not (math.isfinite(stiffness) and stiffness > 0.0):
+            raise BeamModelError(
+                f"the control-system stiffness must be a positive finite torsion stiffness [N m/rad], got {stiffness}; "
+                "give None for a blade held in torsion through the yoke from the root"
+            )
+
+    @property
+    def has_control_system_spring(self) -> bool:
+        """True when the control-system spring holds the torsion at the bearing (no torsion inboard of it)."""
+        return self.control_system_stiffness is not None
 
     def at(self, radius: np.ndarray) -> np.ndarray:
         radius = np.asarray(radius, float)
         return np.where(radius >= self.pitch_bearing_radius, self.collective, 0.0)
+
+    def element_has_torsion(self, start_radius: np.ndarray, end_radius: np.ndarray) -> np.ndarray:
+        """Whether each element [start, end] [m] carries the elastic torsion field: all of them without a control-system
+        spring; with one, those outboard of the bearing. An element across the bearing is an error (the torsion field
+        is discontinuous there: the mesh needs a node at the bearing)."""
+        start, end = np.asarray(start_radius, float), np.asarray(end_radius, float)
+        if not self.has_control_system_spring:
+            return np.ones(start.shape, dtype=bool)
+        bearing = self.pitch_bearing_radius
+        tolerance = 1e-12 * max(1.0, abs(bearing), float(np.max(np.abs(end))))
+        across = (start < bearing - tolerance) & (end > bearing + tolerance)
+        if np.any(across):
+            raise BeamModelError(
+                f"an element spans {start[across][0]:.6g} m to {end[across][0]:.6g} m across the pitch bearing at "
+                f"{bearing:.6g} m, where the control-system spring holds the torsion: put a node at the bearing"
+            )
+        return start >= bearing - tolerance
 
 
 def centrifugal_tension(
@@ -433,7 +479,9 @@ def rotating_beam_element_matrices(
     theta1 = pretwist + control pitch (``control_pitch``); ``rotational_speed`` Omega [rad/s] (0: a non-rotating
     beam, e.g. the wing). Terms and their origin are listed in the module docstring (Hodges & Dowell 1974), including
     the mass-centre offset e_g (mass, Coriolis, stiffness and load) and the tension-centre offset e_A (stiffness and
-    load) of the section properties.
+    load) of the section properties. With a control-system spring in ``control_pitch`` the elements inboard of the
+    pitch bearing carry no torsion (``ControlPitch.element_has_torsion``); the spring itself is a nodal term of the
+    assembly (``sim.rotating_beam.assemble_rotating_beam``).
     """
     start = np.atleast_1d(np.asarray(start_radius, float))
     length = np.atleast_1d(np.asarray(length, float))
@@ -446,6 +494,9 @@ def rotating_beam_element_matrices(
     element, radius, weight = _element_quadrature(start, end, breakpoints, quadrature_points)
     element_length = length[element]
     shapes = shape_functions((radius - start[element]) / element_length, element_length)
+    # the torsion field phi: zero on the elements inboard of the bearing held by a control-system spring
+    has_torsion = control_pitch.element_has_torsion(start, end)[element][:, None].astype(float)
+    torsion_shape, torsion_slope = shapes.torsion * has_torsion, shapes.torsion_slope * has_torsion
 
     def value(name: str) -> np.ndarray:
         return properties.interpolate(name, radius)
@@ -483,9 +534,7 @@ def rotating_beam_element_matrices(
     coupling = integrate(stiffness_vw, ddH, ddH)
     elastic[:, LAG_DOFS, FLAP_DOFS] = coupling
     elastic[:, FLAP_DOFS, LAG_DOFS] = np.swapaxes(coupling, 1, 2)
-    elastic[:, TORSION_DOFS, TORSION_DOFS] = integrate(
-        value("torsional_stiffness"), shapes.torsion_slope, shapes.torsion_slope
-    )
+    elastic[:, TORSION_DOFS, TORSION_DOFS] = integrate(value("torsional_stiffness"), torsion_slope, torsion_slope)
 
     geometric = blank()
     tension_block = integrate(tension, dH, dH)
@@ -498,7 +547,7 @@ def rotating_beam_element_matrices(
 
     propeller = blank()
     propeller[:, TORSION_DOFS, TORSION_DOFS] = omega2 * integrate(
-        (chordwise - thicknesswise) * np.cos(2.0 * pitch), shapes.torsion, shapes.torsion
+        (chordwise - thicknesswise) * np.cos(2.0 * pitch), torsion_shape, torsion_shape
     )
 
     mass = blank()
@@ -506,7 +555,7 @@ def rotating_beam_element_matrices(
     bending_mass = integrate(mass_per_length, H, H)
     mass[:, LAG_DOFS, LAG_DOFS] = bending_mass
     mass[:, FLAP_DOFS, FLAP_DOFS] = bending_mass
-    mass[:, TORSION_DOFS, TORSION_DOFS] = integrate(chordwise + thicknesswise, shapes.torsion, shapes.torsion)
+    mass[:, TORSION_DOFS, TORSION_DOFS] = integrate(chordwise + thicknesswise, torsion_shape, torsion_shape)
 
     coriolis = blank()
     axial_lag = 2.0 * rotational_speed * integrate(mass_per_length, shapes.axial, H)
@@ -516,9 +565,7 @@ def rotating_beam_element_matrices(
     centrifugal_load = np.zeros((count, ELEMENT_DOF_COUNT))
     centrifugal_load[:, AXIAL_DOFS] = omega2 * integrate_vector(mass_per_length * radius, shapes.axial)
     propeller_load = np.zeros((count, ELEMENT_DOF_COUNT))
-    propeller_load[:, TORSION_DOFS] = -omega2 * integrate_vector(
-        (chordwise - thicknesswise) * sin * cos, shapes.torsion
-    )
+    propeller_load[:, TORSION_DOFS] = -omega2 * integrate_vector((chordwise - thicknesswise) * sin * cos, torsion_shape)
 
     # mass-centre offset: rows N of the first-order mass-centre position, X1 = N_X q etc., split into the
     # elastic-axis part (X_ea = u, Y_ea = v, Z_ea = w) and the offset part (d_x, d_y, d_z to first order)
@@ -532,10 +579,10 @@ def rotating_beam_element_matrices(
         return full
 
     axial_row, lag_row, flap_row = row(axial=shapes.axial), row(lag=H), row(flap=H)
-    torsion_row, lag_slope_row = row(torsion=shapes.torsion), row(lag=dH)
+    torsion_row, lag_slope_row = row(torsion=torsion_shape), row(lag=dH)
     x_offset = row(lag=-(offset * cos)[:, None] * dH, flap=-(offset * sin)[:, None] * dH)
-    y_offset = row(torsion=-(offset * sin)[:, None] * shapes.torsion)
-    z_offset = row(torsion=(offset * cos)[:, None] * shapes.torsion)
+    y_offset = row(torsion=-(offset * sin)[:, None] * torsion_shape)
+    z_offset = row(torsion=(offset * cos)[:, None] * torsion_shape)
 
     def symmetric(weights: np.ndarray, left: np.ndarray, right: np.ndarray) -> np.ndarray:
         product = integrate(weights, left, right)

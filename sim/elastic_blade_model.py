@@ -7,7 +7,11 @@ per blade m its modal coordinates ``mode_<k>_<m>`` eta_k (k = 1 .. mode_count).
 Blade structure. Each blade is the 15-DOF rotating-beam FE of ``sim.rotating_beam`` (section table in the XV-15 deck
 format with the section data of ``elastic_blade``, ``xv15_section_properties``, ``xv15_blade_mesh``: clamped at the
 first table station, which is the rotor centre for the baseline deck; collective applied outboard of the pitch bearing
-``elastic_blade.pitch_bearing_radius_fraction``). Its modes are computed at a reference
+``elastic_blade.pitch_bearing_radius_fraction``). Torsion restraint (``elastic_blade.torsion_restraint``): through the
+yoke from the root, or held at the pitch bearing by the control-system spring K_c, the yoke inboard not pitching
+(``ControlPitch``: no torsion field inboard of the bearing, in the FE and in every sampling of phi here; the spring's
+strain energy K_c phi_b^2 / 2 is part of the FE's elastic stiffness, so of the modal stiffness ``stiffness_at`` and of
+the residual's strain energy). Its modes are computed at a reference
 collective ``modal_collective`` from K_s = K_elastic + K_tension + K_propeller (+ the offsets' K) and the mass M,
 mass-normalised (Phi^T M Phi = I; their axial DOFs dropped); by default three mainly flap-lag and two mainly torsion
 modes (paper IV). They are a Ritz basis: a model at another collective keeps them (``with_operating_point``) with the modal structural stiffness
@@ -153,7 +157,7 @@ def section_about_mass_centre(section: SpanwiseSectionProperties) -> SpanwiseSec
 
 def _sampling(beam: RotatingBeamModel, radius: np.ndarray) -> dict[str, np.ndarray]:
     """Matrices (points, FE DOFs) giving v, v', w, w', phi at ``radius`` from a full FE DOF vector (zero inboard of
-    the root)."""
+    the root; phi zero on the elements without torsion, inboard of a pitch bearing held by the control system)."""
     nodes = beam.node_radius
     lengths = np.diff(nodes)
     element = np.clip(np.searchsorted(nodes, radius, side="right") - 1, 0, lengths.size - 1)
@@ -170,7 +174,7 @@ def _sampling(beam: RotatingBeamModel, radius: np.ndarray) -> dict[str, np.ndarr
     out["flap_curvature"][rows, dofs[:, FLAP_DOFS]] = shapes.bending_curvature * inside
     out["flap"][rows, dofs[:, FLAP_DOFS]] = shapes.bending * inside
     out["flap_slope"][rows, dofs[:, FLAP_DOFS]] = shapes.bending_slope * inside
-    out["torsion"][rows, dofs[:, TORSION_DOFS]] = shapes.torsion * inside
+    out["torsion"][rows, dofs[:, TORSION_DOFS]] = shapes.torsion * (inside & beam.element_has_torsion[element, None])
     return out
 
 

@@ -61,6 +61,20 @@ class MachCorrection(Enum):
 COLLECTIVE_REFERENCE_RADIUS_FRACTION = 0.75  # r/R where the collective pitch is measured (both blade models, trim)
 
 
+class TorsionRestraint(Enum):
+    """What holds the elastic blade in torsion (``sim.rotating_beam``).
+
+    YOKE_FROM_ROOT: no control-system flexibility; the elastic torsion is clamped at the blade root (first station of
+    the section table) and the yoke inboard of the pitch bearing twists with the table's GJ.
+    CONTROL_SYSTEM_AT_PITCH_BEARING: the yoke inboard of the pitch bearing does not pitch (no elastic torsion there);
+    the blade's torsion starts at the pitch bearing, tied to the rigid control input by the control-system
+    (pitch-link) torsion spring ``elastic_blade.control_system_stiffness``.
+    """
+
+    YOKE_FROM_ROOT = "yoke_from_root"
+    CONTROL_SYSTEM_AT_PITCH_BEARING = "control_system_at_pitch_bearing"
+
+
 class InducedInflow(Enum):
     """Induced inflow model: none, or uniform momentum-theory inflow from the trim thrust (frozen in perturbation)."""
 
@@ -145,7 +159,9 @@ class ElasticBladeParameters:
     moment per length about the elastic axis is I_c = m k_m^2. ``thicknesswise_mass_moment_fraction`` I_t / I_c
     (I_t = int zeta^2 dm through the thickness). ``axial_stiffness`` EA [N], uniform. ``section_table_chord`` [m]: the
     chord of the blade the section table describes; its chordwise offsets (the quarter chord) are scaled by
-    ``SystemParameters.blade_chord`` / this chord.
+    ``SystemParameters.blade_chord`` / this chord. ``torsion_restraint``: what holds the blade in torsion
+    (``TorsionRestraint``); ``control_system_stiffness`` K_c [N m/rad] of the control-system spring at the pitch
+    bearing, used with ``TorsionRestraint.CONTROL_SYSTEM_AT_PITCH_BEARING`` only.
     """
 
     pitch_bearing_radius_fraction: float = spec(None, Check.FRACTION)
@@ -153,6 +169,13 @@ class ElasticBladeParameters:
     thicknesswise_mass_moment_fraction: float = spec(None, Check.UNIT_INTERVAL)
     axial_stiffness: float = spec("axial_stiffness", Check.POSITIVE)
     section_table_chord: float = spec("length", Check.POSITIVE)
+    torsion_restraint: TorsionRestraint = spec()
+    control_system_stiffness: float = spec("rotational_stiffness", Check.POSITIVE)
+
+    @property
+    def has_control_system_spring(self) -> bool:
+        """True when the control-system spring at the pitch bearing holds the torsion (the yoke does not pitch)."""
+        return self.torsion_restraint is TorsionRestraint.CONTROL_SYSTEM_AT_PITCH_BEARING
 
 
 @dataclass(frozen=True)

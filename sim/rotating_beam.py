@@ -6,6 +6,11 @@ by the two elements that meet there; ``NodalField`` gives the offsets); element 
 torsion values [u2, u3, phi2] at 9 e + 6 ... 9 e + 8. Root (node 0, at the root radius r0):
 - ``RootBoundary.CLAMPED``: u = v = v' = w = w' = phi = 0 (cantilever, hingeless hub);
 - ``RootBoundary.HINGED``: u = v = w = phi = 0, slopes free (flap and lag hinges at r0, pitch held).
+With a control-system spring (``ControlPitch.control_system_stiffness`` K_c) the torsion is held at the pitch bearing
+instead (a node of the mesh): the torsion DOFs inboard of it are removed (the yoke does not pitch; its elements carry
+no torsion field), the root boundary holds only u, v, w (and the slopes when clamped), and the spring
+U_c = K_c phi_bearing^2 / 2 ties the blade's torsion at the bearing node to the rigid control input (part of
+``elastic_stiffness``).
 
 Free vibration about the undeformed blade: K x = omega^2 M x with K, M of ``sim.beam_element`` (the Coriolis u-v
 coupling G is assembled but not used in the natural frequencies: these are the conservative, non-gyroscopic
@@ -126,7 +131,9 @@ def blade_mesh(root_radius: float, tip_radius: float, element_count: int,
 class RotatingBeamModel:
     """Assembled linear structural matrices of a rotating blade on all 9 N + 6 DOFs (SI), and its constraints.
 
-    Matrices as in ``sim.beam_element.RotatingBeamElementMatrices``; ``free_dofs`` are the unconstrained DOFs.
+    Matrices as in ``sim.beam_element.RotatingBeamElementMatrices``, with the control-system spring (if any) in
+    ``elastic_stiffness``; ``free_dofs`` are the unconstrained DOFs; ``element_has_torsion`` False on the elements
+    inboard of a pitch bearing held by a control-system spring (their phi is zero).
     """
 
     node_radius: np.ndarray
@@ -134,6 +141,7 @@ class RotatingBeamModel:
     free_dofs: np.ndarray
     root_boundary: RootBoundary
     rotational_speed: float
+    element_has_torsion: np.ndarray  # (elements,) bool: the element carries the torsion field phi
     elastic_stiffness: np.ndarray
     tension_stiffness: np.ndarray
     centrifugal_softening_stiffness: np.ndarray
@@ -205,7 +213,9 @@ def assemble_rotating_beam(
     quadrature_points: int = DEFAULT_QUADRATURE_POINTS,
 ) -> RotatingBeamModel:
     """Assemble the elements between consecutive ``node_radius`` [m] (root first) of a blade rotating at
-    ``rotational_speed`` [rad/s] with total pitch theta1 = pretwist + ``control_pitch``, constrained at the root."""
+    ``rotational_speed`` [rad/s] with total pitch theta1 = pretwist + ``control_pitch``, constrained at the root; with
+    the control-system spring of ``control_pitch`` (a node at the pitch bearing, inboard of the tip), the torsion held
+    at the bearing by U_c = K_c phi_bearing^2 / 2 and none inboard of it."""
     node_radius = np.asarray(node_radius, float)
     if node_radius.ndim != 1 or node_radius.size < 2 or np.any(np.diff(node_radius) <= 0.0):
         raise BeamModelError("node radii must be a strictly increasing list of at least two radii [m]")
@@ -237,7 +247,23 @@ def assemble_rotating_beam(
         full.flags.writeable = False
         return full
 
+    has_torsion = control_pitch.element_has_torsion(node_radius[:-1], node_radius[1:])
+    elastic_stiffness = matrix(elements.elastic_stiffness)
     constrained = [f.value for f in _CONSTRAINED_AT_ROOT[root_boundary]]
+    if control_pitch.has_control_system_spring:
+        bearing = control_pitch.pitch_bearing_radius
+        at_bearing = np.flatnonzero(np.abs(node_radius[:-1] - bearing) <= 1e-12 * max(1.0, node_radius[-1]))
+        if at_bearing.size != 1:
+            raise BeamModelError(
+                f"the control-system spring sits at the pitch bearing ({bearing:.6g} m), which must be a node of the "
+                f"mesh inboard of the tip; nodes at {', '.join(f'{r:.6g}' for r in node_radius)} m"
+            )
+        inboard_torsion = np.setdiff1d(dofs[~has_torsion][:, TORSION_DOFS], dofs[has_torsion][:, TORSION_DOFS])
+        constrained = [d for d in constrained if d != NodalField.TORSION.value] + list(inboard_torsion)
+        spring_dof = DOFS_PER_ELEMENT_STRIDE * int(at_bearing[0]) + NodalField.TORSION.value
+        elastic_stiffness = elastic_stiffness.copy()
+        elastic_stiffness[spring_dof, spring_dof] += control_pitch.control_system_stiffness
+        elastic_stiffness.flags.writeable = False
     free = np.setdiff1d(np.arange(size), constrained)
     free.flags.writeable = False
     node_radius = node_radius.copy()
@@ -248,7 +274,8 @@ def assemble_rotating_beam(
         free_dofs=free,
         root_boundary=root_boundary,
         rotational_speed=float(rotational_speed),
-        elastic_stiffness=matrix(elements.elastic_stiffness),
+        element_has_torsion=_frozen_copy(has_torsion),
+        elastic_stiffness=elastic_stiffness,
         tension_stiffness=matrix(elements.tension_stiffness),
         centrifugal_softening_stiffness=matrix(elements.centrifugal_softening_stiffness),
         propeller_moment_stiffness=matrix(elements.propeller_moment_stiffness),
@@ -261,6 +288,12 @@ def assemble_rotating_beam(
         mass_centre_offset_load=vector(elements.mass_centre_offset_load),
         tension_centre_offset_load=vector(elements.tension_centre_offset_load),
     )
+
+
+def _frozen_copy(array: np.ndarray) -> np.ndarray:
+    array = np.array(array)
+    array.flags.writeable = False
+    return array
 
 
 def static_deflection(model: RotatingBeamModel, load: np.ndarray, stiffness: np.ndarray | None = None) -> np.ndarray:
@@ -401,9 +434,11 @@ def frequencies_versus_collective(
     pitch_bearing_radius: float,
     root_boundary: RootBoundary,
     mode_count: int,
+    control_system_stiffness: float | None = None,
 ) -> CollectiveFrequencyTable:
     """First lag, flap and torsion frequencies per rev for each collective pitch [rad] (applied outboard of
-    ``pitch_bearing_radius`` [m]) of the blade ``properties`` on the mesh ``node_radius``."""
+    ``pitch_bearing_radius`` [m]) of the blade ``properties`` on the mesh ``node_radius``; the torsion held through the
+    root, or by the control-system spring ``control_system_stiffness`` [N m/rad] at the bearing (``ControlPitch``)."""
     if rotational_speed <= 0.0:
         raise BeamModelError("frequencies per rev need a positive rotational speed")
     collectives = np.atleast_1d(np.asarray(collectives, float))
@@ -414,7 +449,8 @@ def frequencies_versus_collective(
 
     lag, flap, torsion, fraction, frequencies, kinds = [], [], [], [], [], []
     for collective in collectives:
-        model = assemble_rotating_beam(properties, ControlPitch(float(collective), pitch_bearing_radius),
+        model = assemble_rotating_beam(properties, ControlPitch(float(collective), pitch_bearing_radius,
+                                                                control_system_stiffness),
                                        rotational_speed, node_radius, root_boundary)
         modes = natural_modes(model, mode_count)
         lag_frequency, lag_index = first(modes, ModeKind.LAG)
@@ -472,9 +508,17 @@ def pitch_bearing_radius(parameters: SystemParameters) -> float:
     return parameters.elastic_blade.pitch_bearing_radius_fraction * parameters.rotor.radius
 
 
+def control_system_stiffness(parameters: SystemParameters) -> float | None:
+    """K_c [N m/rad] of the control-system spring at the pitch bearing, or None when the blade is held in torsion
+    through the yoke from the root (``elastic_blade.torsion_restraint``)."""
+    elastic = parameters.elastic_blade
+    return elastic.control_system_stiffness if elastic.has_control_system_spring else None
+
+
 def blade_control_pitch(parameters: SystemParameters, collective: float) -> ControlPitch:
-    """The collective ``collective`` [rad] (at 0.75 R) applied at the pitch bearing of ``parameters``."""
-    return ControlPitch(float(collective), pitch_bearing_radius(parameters))
+    """The collective ``collective`` [rad] (at 0.75 R) applied at the pitch bearing of ``parameters``, with its
+    torsion restraint (``control_system_stiffness``)."""
+    return ControlPitch(float(collective), pitch_bearing_radius(parameters), control_system_stiffness(parameters))
 
 
 def xv15_blade_mesh(parameters: SystemParameters, element_count: int) -> np.ndarray:
@@ -492,7 +536,7 @@ def xv15_frequencies_versus_collective(
     """Rotating (Omega = ``rotor.rotational_speed``) in-vacuo frequencies of the blade of ``parameters``,
     cantilevered at the first section-table station, versus collective at 0.75 R [rad] applied outboard of the pitch
     bearing (``elastic_blade.pitch_bearing_radius_fraction``): the structural flap-lag coupling of eq 13 as the
-    principal axes turn with pitch."""
+    principal axes turn with pitch; torsion restrained as ``elastic_blade.torsion_restraint`` says."""
     return frequencies_versus_collective(
         xv15_section_properties(parameters),
         collectives,
@@ -501,4 +545,5 @@ def xv15_frequencies_versus_collective(
         pitch_bearing_radius(parameters),
         RootBoundary.CLAMPED,
         mode_count,
+        control_system_stiffness(parameters),
     )

@@ -11,6 +11,7 @@ from sim.config import load_config
 from sim.elastic_blade_model import ElasticBladeModel, _sampling, blade_beam
 from sim.linearization import jacobians
 from sim.models import MODEL_NAMES, build_model
+from sim.parameters import TorsionRestraint
 from sim.rigid_blade_model import OperatingPoint
 from sim.rotating_beam import natural_modes
 from sim.stability import analyze_stability
@@ -20,6 +21,13 @@ from sim.trim import trim_windmill
 @pytest.fixture(scope="module")
 def parameters():
     return load_config().parameters
+
+
+def restrained(parameters, torsion_restraint: TorsionRestraint):
+    """``parameters`` with the blade torsion held as ``torsion_restraint`` says (the control-system spring: the
+    XV-15's 33,600 ft lb/rad of the baseline file)."""
+    elastic = dataclasses.replace(parameters.elastic_blade, torsion_restraint=torsion_restraint)
+    return dataclasses.replace(parameters, elastic_blade=elastic)
 
 
 def _vacuum_matrices(parameters, collective):
@@ -108,11 +116,14 @@ def test_with_parameters_keeps_every_constructor_choice(parameters):
     assert changed.with_collective(0.6).blade_damping_ratio == 0.0
 
 
-def test_partial_velocities_give_the_generalised_forces_of_virtual_work(parameters):
+@pytest.mark.parametrize("torsion_restraint", list(TorsionRestraint))
+def test_partial_velocities_give_the_generalised_forces_of_virtual_work(parameters, torsion_restraint):
     """The residual in vacuo equals d/dt dT/dqdot - dT/dq + dU/dq + C qdot (Lagrange's equations) of the kinetic
     energy T (mechanical_energy minus strain_energy) and the strain energy U, by finite differences at one state of
     moderate deflection: checks every partial velocity (with the foreshortening of the blade points) and the
-    nonlinear bending-torsion forces at once."""
+    nonlinear bending-torsion forces at once; with the torsion held through the yoke and by the control-system
+    spring at the pitch bearing (no torsion inboard, the spring's energy in U)."""
+    parameters = restrained(parameters, torsion_restraint)
     model = ElasticBladeModel(parameters, OperatingPoint(1.0, 0.5, 0.0), vacuum=True, blade_damping_ratio=0.0)
     n = model.dimension
     rng = np.random.default_rng(3)
@@ -183,12 +194,14 @@ def test_stability_labels_and_wing_modes_against_the_rigid_model(parameters):
         assert elastic.mode(label).frequency_per_rev == pytest.approx(rigid.mode(label).frequency_per_rev, rel=0.10)
 
 
-def test_moderate_deflection_terms_follow_from_the_energies(parameters):
+@pytest.mark.parametrize("torsion_restraint", list(TorsionRestraint))
+def test_moderate_deflection_terms_follow_from_the_energies(parameters, torsion_restraint):
     """Lagrange's equations (as above) on the blade coordinates alone, at a state of large blade deflection (tip
     flap, lag ~0.3-0.5 m, torsion ~0.1 rad): the foreshortening inertial loads (position (x + u, v, w) with u = -1/2
     int (v'^2 + w'^2), Hodges & Dowell 1974 eq 13) and the bending-torsion coupling U_b(theta_1 + phi) - U_b(theta_1)
     must be the derivatives of the kinetic and strain energies, to finite-difference accuracy, and they must matter
-    (be far above that accuracy) at this state."""
+    (be far above that accuracy) at this state; with either torsion restraint."""
+    parameters = restrained(parameters, torsion_restraint)
     model = ElasticBladeModel(parameters, OperatingPoint(1.0, 0.8, 0.0), vacuum=True, blade_damping_ratio=0.0)
     n = model.dimension
     rng = np.random.default_rng(5)

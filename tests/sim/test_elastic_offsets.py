@@ -14,6 +14,7 @@ import pytest
 from sim.config import load_config
 from sim.elastic_blade_model import ElasticBladeModel, blade_beam
 from sim.linearization import jacobians
+from sim.parameters import TorsionRestraint
 from sim.rigid_blade_model import OperatingPoint
 from sim.rotating_beam import ModeKind
 
@@ -32,8 +33,16 @@ def with_offsets(parameters, mass_centre: float, tension_centre: float):
     return dataclasses.replace(parameters, blade=blade)
 
 
-def _models_with_and_without_offsets(baseline, collective):
-    """The in-vacuo model with the test offsets and the baseline model in the same blade modes."""
+def restrained(parameters, torsion_restraint: TorsionRestraint):
+    """``parameters`` with the blade torsion held as ``torsion_restraint`` says (the control-system spring: the
+    XV-15's 33,600 ft lb/rad of the baseline file)."""
+    elastic = dataclasses.replace(parameters.elastic_blade, torsion_restraint=torsion_restraint)
+    return dataclasses.replace(parameters, elastic_blade=elastic)
+
+
+def _models_with_and_without_offsets(baseline, collective, torsion_restraint=TorsionRestraint.YOKE_FROM_ROOT):
+    """The in-vacuo model with the test offsets and the model without them in the same blade modes."""
+    baseline = restrained(baseline, torsion_restraint)
     parameters = with_offsets(baseline, MASS_CENTRE_OFFSET, TENSION_CENTRE_OFFSET)
     model = ElasticBladeModel(parameters, OperatingPoint(1.0, collective, 0.0), vacuum=True, blade_damping_ratio=0.0)
     plain = ElasticBladeModel(baseline, OperatingPoint(1.0, collective, 0.0), vacuum=True, blade_damping_ratio=0.0,
@@ -66,12 +75,14 @@ def _lagrange_mismatch(model, q, qd, qdd, coordinates, t0=0.01, h=1e-5, tau=1e-4
     return model.residual(t0, q, qd, qdd)[coordinates] - lagrange, lagrange
 
 
-def test_offset_inertial_and_tension_centre_forces_follow_from_the_energies(baseline):
+@pytest.mark.parametrize("torsion_restraint", list(TorsionRestraint))
+def test_offset_inertial_and_tension_centre_forces_follow_from_the_energies(baseline, torsion_restraint):
     """All coordinates (wing tip, azimuth, teeter with delta3, blade modes) at a random state: the residual with
     offsets equals Lagrange's equations of its energies, the mass centre at r_e + C d (d exact in the pitch) and the
     tension-centre energy U_A. The offset terms must matter: the same state without offsets differs by far more than
-    the finite-difference error."""
-    model, plain = _models_with_and_without_offsets(baseline, 0.5)
+    the finite-difference error. With either torsion restraint (through the yoke, or the control-system spring at
+    the pitch bearing with no torsion inboard)."""
+    model, plain = _models_with_and_without_offsets(baseline, 0.5, torsion_restraint)
     n = model.dimension
     rng = np.random.default_rng(3)
     q, qd, qdd = rng.normal(size=n) * 0.05, rng.normal(size=n) * 0.5, rng.normal(size=n) * 5.0
@@ -82,11 +93,12 @@ def test_offset_inertial_and_tension_centre_forces_follow_from_the_energies(base
     assert error < 2e-3 * np.abs(offset_part).max()
 
 
-def test_offset_terms_at_large_blade_deflection(baseline):
+@pytest.mark.parametrize("torsion_restraint", list(TorsionRestraint))
+def test_offset_terms_at_large_blade_deflection(baseline, torsion_restraint):
     """Blade coordinates at a large deflection (tip flap/lag ~0.5 m, torsion ~0.1 rad): the slope terms of d (the
     chord row of eq 8's T_dc, second order in the slopes), the pitch terms and U_A exact in phi stay the derivatives
-    of the energies."""
-    model, plain = _models_with_and_without_offsets(baseline, 0.8)
+    of the energies, with either torsion restraint."""
+    model, plain = _models_with_and_without_offsets(baseline, 0.8, torsion_restraint)
     n = model.dimension
     rng = np.random.default_rng(5)
     modes = model._shared.mode_indices.ravel()
@@ -101,11 +113,14 @@ def test_offset_terms_at_large_blade_deflection(baseline):
     assert error < 2e-3 * np.abs(offset_part).max()
 
 
+@pytest.mark.parametrize("torsion_restraint", list(TorsionRestraint))
 @pytest.mark.parametrize("collective_deg", [0.0, 30.0, 55.0])
-def test_steady_blade_loads_equal_the_fe_loads(baseline, collective_deg):
+def test_steady_blade_loads_equal_the_fe_loads(baseline, collective_deg, torsion_restraint):
     """Hub fixed, in vacuo, undeformed blades: the residual's modal forces are -Phi^T F of the FE's steady loads
     (propeller moment -Omega^2 (I_c - I_t) sin th cos th, centrifugal axial load: zero work on the bending modes),
-    at collectives other than the one of the modes (the exact cos/sin 2 theta decomposition of the load)."""
+    at collectives other than the one of the modes (the exact cos/sin 2 theta decomposition of the load); with
+    either torsion restraint (the control-system spring: the propeller moment acts outboard of the bearing only)."""
+    baseline = restrained(baseline, torsion_restraint)
     reference = ElasticBladeModel(baseline, OperatingPoint(1.0, math.radians(20.0), 0.0), vacuum=True)
     collective = math.radians(collective_deg)
     model = reference.with_collective(collective)
@@ -125,17 +140,20 @@ def _untwisted(parameters):
     return dataclasses.replace(parameters, blade=dataclasses.replace(parameters.blade, section_table=table))
 
 
+@pytest.mark.parametrize("torsion_restraint", list(TorsionRestraint))
 @pytest.mark.parametrize("twisted", [False, True])
 @pytest.mark.parametrize("collective_deg", [20.0, 45.0])
-def test_linearised_residual_with_offsets_equals_the_linear_fe(baseline, twisted, collective_deg):
+def test_linearised_residual_with_offsets_equals_the_linear_fe(baseline, twisted, collective_deg, torsion_restraint):
     """Two independent derivations of the same linear terms: the residual (offset mass in the position vector,
     U_A exact in phi, linearised numerically about the undeformed blade in vacuo, hub fixed) against the 15-DOF FE
     of ``sim.beam_element`` (the Hodges & Dowell energies expanded by hand to second order), both projected on the
     same modes (whose axial rows the model drops: it has no axial DOF). Mass and gyroscopic matrices, stiffness and
     the steady loads (centrifugal offset load, tension-centre load, propeller moment), untwisted and with the deck's
-    twist. (A first version kept the small axial components that the offset gives the FE modes in the modal
+    twist; with either torsion restraint (the control-system spring: no torsion inboard of the pitch bearing in
+    both). (A first version kept the small axial components that the offset gives the FE modes in the modal
     stiffness: a mismatch of 4e-6 of K, found by this test.)"""
-    parameters = with_offsets(baseline if twisted else _untwisted(baseline), MASS_CENTRE_OFFSET, TENSION_CENTRE_OFFSET)
+    parameters = with_offsets(restrained(baseline if twisted else _untwisted(baseline), torsion_restraint),
+                              MASS_CENTRE_OFFSET, TENSION_CENTRE_OFFSET)
     reference = ElasticBladeModel(parameters, OperatingPoint(1.0, math.radians(20.0), 0.0), vacuum=True,
                                   blade_damping_ratio=0.0)
     collective = math.radians(collective_deg)
