@@ -5,10 +5,15 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
+from sim.beam_element import ControlPitch
 from sim.config import load_config
+from sim.elastic_blade_model import ElasticBladeModel, blade_beam
 from sim.errors import ConfigError
+from sim.rigid_blade_model import OperatingPoint
+from sim.rotating_beam import RootBoundary, assemble_rotating_beam, xv15_blade_mesh, xv15_section_properties
 from sim.units import FOOT, POUND_FORCE
 
 
@@ -118,13 +123,6 @@ def test_elastic_blade_table_holds_the_xv15_data_and_the_documented_assumptions(
     (reference/README, TP-2004-212262), k_m = 0.25 x 14 in, I_t / I_c = 0 and EA = 2.0e8 N (the assumptions written
     next to them), converted exactly: the blade FE and the aerodynamic-centre offsets of the elastic model equal, bit
     for bit, those built from these numbers written out here."""
-    import numpy as np
-
-    from sim.beam_element import ControlPitch
-    from sim.elastic_blade_model import ElasticBladeModel, blade_beam
-    from sim.rigid_blade_model import OperatingPoint
-    from sim.rotating_beam import RootBoundary, assemble_rotating_beam, xv15_blade_mesh, xv15_section_properties
-
     p = load_config().parameters
     elastic = p.elastic_blade
     inch = 0.0254
