@@ -4,9 +4,14 @@ nonlinear residual with the same contract as ``sim.rigid_blade_model.RigidBladeM
 Coordinates (``sim.dofs.elastic_blade_layout``): the six wing-tip DOFs, ``rotor_azimuth``, ``teeter`` beta_T, then
 per blade m its modal coordinates ``mode_<k>_<m>`` eta_k (k = 1 .. mode_count).
 
-Blade structure. Each blade is the 15-DOF rotating-beam FE of ``sim.rotating_beam`` (XV-15 deck,
-``xv15_section_properties``, ``xv15_blade_mesh``: clamped at the first deck station, which is the rotor centre for
-the baseline deck; collective applied outboard of the pitch bearing). Its modes are computed at a reference
+Blade structure. Each blade is the 15-DOF rotating-beam FE of ``sim.rotating_beam`` (section table in the XV-15 deck
+format with the section data of ``elastic_blade``, ``xv15_section_properties``, ``xv15_blade_mesh``: clamped at the
+first table station, which is the rotor centre for the baseline deck; collective applied outboard of the pitch bearing
+``elastic_blade.pitch_bearing_radius_fraction``). Torsion restraint (``elastic_blade.torsion_restraint``): through the
+yoke from the root, or held at the pitch bearing by the control-system spring K_c, the yoke inboard not pitching
+(``ControlPitch``: no torsion field inboard of the bearing, in the FE and in every sampling of phi here; the spring's
+strain energy K_c phi_b^2 / 2 is part of the FE's elastic stiffness, so of the modal stiffness ``stiffness_at`` and of
+the residual's strain energy). Its modes are computed at a reference
 collective ``modal_collective`` from K_s = K_elastic + K_tension + K_propeller (+ the offsets' K) and the mass M,
 mass-normalised (Phi^T M Phi = I; their axial DOFs dropped); by default three mainly flap-lag and two mainly torsion
 modes (paper IV). They are a Ritz basis: a model at another collective keeps them (``with_operating_point``) with the modal structural stiffness
@@ -87,7 +92,6 @@ from sim.beam_element import (
     FLAP_DOFS,
     LAG_DOFS,
     TORSION_DOFS,
-    ControlPitch,
     SpanwiseSectionProperties,
     centrifugal_tension,
     gauss_legendre_on_interval,
@@ -97,7 +101,7 @@ from sim.caveats import Caveat
 from sim.dofs import DofKind, DofLayout, elastic_blade_layout
 from sim.errors import WhirlflutterError
 from sim.frames import hub_rotating
-from sim.parameters import HubType, SystemParameters
+from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, HubType, SystemParameters
 from sim.rigid_blade_model import (
     AERODYNAMIC_STATIONS,
     OperatingPoint,
@@ -106,11 +110,12 @@ from sim.rigid_blade_model import (
     SceneGeometry,
 )
 from sim.rotating_beam import (
-    XV15_PITCH_BEARING_RADIUS_FRACTION,
     ModeKind,
     RootBoundary,
     RotatingBeamModel,
     assemble_rotating_beam,
+    blade_control_pitch,
+    pitch_bearing_radius,
     xv15_blade_mesh,
     xv15_section_properties,
 )
@@ -124,7 +129,6 @@ from sim.system_parts import (
     wing_tip_motion,
 )
 
-XV15_BLADE_CHORD = 14.0 * 0.0254  # [m], reference/README.md: the deck's blade; its offsets scale with the chord
 DEFAULT_MODE_COUNT = 5  # paper IV: five modes, three mainly flap-lag and two mainly torsion
 DEFAULT_TORSION_MODE_COUNT = 2
 DEFAULT_ELEMENT_COUNT = 10
@@ -137,10 +141,9 @@ def blade_beam(parameters: SystemParameters, collective: float, element_count: i
                section: SpanwiseSectionProperties | None = None) -> RotatingBeamModel:
     """The rotating-beam FE of one blade at ``collective`` (at 0.75 R) [rad], clamped at the first deck station
     (section data ``xv15_section_properties`` unless ``section`` is given)."""
-    radius = parameters.rotor.radius
     return assemble_rotating_beam(
         xv15_section_properties(parameters) if section is None else section,
-        ControlPitch(float(collective), XV15_PITCH_BEARING_RADIUS_FRACTION * radius),
+        blade_control_pitch(parameters, collective),
         parameters.rotor.rotational_speed,
         xv15_blade_mesh(parameters, element_count),
         RootBoundary.CLAMPED,
@@ -163,7 +166,7 @@ def section_about_mass_centre(section: SpanwiseSectionProperties) -> SpanwiseSec
 
 def _sampling(beam: RotatingBeamModel, radius: np.ndarray) -> dict[str, np.ndarray]:
     """Matrices (points, FE DOFs) giving v, v', w, w', phi at ``radius`` from a full FE DOF vector (zero inboard of
-    the root)."""
+    the root; phi zero on the elements without torsion, inboard of a pitch bearing held by the control system)."""
     nodes = beam.node_radius
     lengths = np.diff(nodes)
     element = np.clip(np.searchsorted(nodes, radius, side="right") - 1, 0, lengths.size - 1)
@@ -180,7 +183,7 @@ def _sampling(beam: RotatingBeamModel, radius: np.ndarray) -> dict[str, np.ndarr
     out["flap_curvature"][rows, dofs[:, FLAP_DOFS]] = shapes.bending_curvature * inside
     out["flap"][rows, dofs[:, FLAP_DOFS]] = shapes.bending * inside
     out["flap_slope"][rows, dofs[:, FLAP_DOFS]] = shapes.bending_slope * inside
-    out["torsion"][rows, dofs[:, TORSION_DOFS]] = shapes.torsion * inside
+    out["torsion"][rows, dofs[:, TORSION_DOFS]] = shapes.torsion * (inside & beam.element_has_torsion[element, None])
     return out
 
 
@@ -322,8 +325,8 @@ class BladeModalBasis:
         beam = blade_beam(parameters, collective, element_count)
         structural = (beam.elastic_stiffness + beam.tension_stiffness + beam.propeller_moment_stiffness
                       + beam.mass_centre_offset_stiffness + beam.tension_centre_offset_stiffness)
-        coupling_pitch = quadrature.coupling_pretwist + ControlPitch(
-            float(collective), XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius).at(quadrature.coupling_radius)
+        coupling_pitch = quadrature.coupling_pretwist + blade_control_pitch(parameters, collective).at(
+            quadrature.coupling_radius)
         if deflection is not None:
             structural = structural + _coupling_tangent_stiffness(beam, quadrature, coupling_pitch, deflection,
                                                                   collective)
@@ -401,7 +404,7 @@ class BladeModalBasis:
             return np.stack([mean, 0.5 * (values[0] - values[2]), values[1] - mean])
 
         stiffness_terms, load_terms = decomposition(structure), decomposition(loads)
-        outboard = (quadrature.coupling_radius >= XV15_PITCH_BEARING_RADIUS_FRACTION * parameters.rotor.radius)
+        outboard = quadrature.coupling_radius >= pitch_bearing_radius(parameters)
         return cls(
             float(collective), beam, shapes, np.sqrt(np.maximum(values, 0.0)), kinds,
             stiffness_terms, load_terms, torsion_mass,
@@ -518,12 +521,14 @@ def _coupling_tangent_stiffness(beam: RotatingBeamModel, quadrature: BladeQuadra
 
 
 def _same_blade_structure(first: SystemParameters, second: SystemParameters) -> bool:
-    """True when the blade FE of both parameter sets is the same (section table, radius, rotor speed)."""
+    """True when the blade FE of both parameter sets is the same (section table, its offsets and the elastic-blade
+    data, radius, rotor speed)."""
     a, b = first.blade.section_table, second.blade.section_table
     names = ("radius_fraction", "mass_per_length", "flap_bending_stiffness", "lag_bending_stiffness",
              "torsional_stiffness", "twist")
     offsets = ("mass_centre_forward_of_elastic_axis", "tension_centre_forward_of_elastic_axis")
     return (first.rotor.radius == second.rotor.radius and first.rotor.rotational_speed == second.rotor.rotational_speed
+            and first.elastic_blade == second.elastic_blade
             and all(getattr(first.blade, name) == getattr(second.blade, name) for name in offsets)
             and all(np.array_equal(getattr(a, name), getattr(b, name)) for name in names))
 
@@ -584,7 +589,7 @@ class _SharedData:
         edges = np.unique(np.concatenate([
             beam.node_radius,
             section.radius[(section.radius > beam.node_radius[0]) & (section.radius < beam.node_radius[-1])],
-            [XV15_PITCH_BEARING_RADIUS_FRACTION * rotor.radius],
+            [pitch_bearing_radius(parameters)],
         ]))
         points, weights = gauss_legendre_on_interval(edges[:-1], edges[1:], MASS_QUADRATURE_POINTS)
         self.point_radius = points.ravel()
@@ -601,12 +606,12 @@ class _SharedData:
         self.station_weight = 0.5 * gauss_weights * (rotor.radius - start)
         table = parameters.blade.section_table
         self.station_twist = (table.interpolate("twist", self.station_radius / rotor.radius)
-                              - table.interpolate("twist", np.array([0.75]))[0])
-        # aerodynamic centre (quarter chord) ahead of the elastic axis: deck value (fraction of R of the XV-15 blade)
-        # scaled with the chord of this blade, so the chordwise fraction is the XV-15's
+                              - table.interpolate("twist", np.array([COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0])
+        # aerodynamic centre (quarter chord) ahead of the elastic axis: the table's value (a fraction of R of the blade
+        # it describes) scaled with the chord of this blade, so the chordwise fraction is the table blade's
         self.station_centre_forward = (-table.interpolate("quarter_chord_aft_of_elastic_axis", self.station_radius / rotor.radius)
-                                       * rotor.radius * parameters.blade_chord / XV15_BLADE_CHORD)
-        element_edges = np.unique(np.concatenate([beam.node_radius, [XV15_PITCH_BEARING_RADIUS_FRACTION * rotor.radius]]))
+                                       * rotor.radius * parameters.blade_chord / parameters.elastic_blade.section_table_chord)
+        element_edges = np.unique(np.concatenate([beam.node_radius, [pitch_bearing_radius(parameters)]]))
         coupling, coupling_weights = gauss_legendre_on_interval(element_edges[:-1], element_edges[1:],
                                                                 COUPLING_QUADRATURE_POINTS)
         coupling, coupling_weights = coupling.ravel(), coupling_weights.ravel()
@@ -619,7 +624,7 @@ class _SharedData:
             centrifugal_tension(section, self.point_radius, rotor.rotational_speed)
             * section.interpolate("tension_centre_offset", self.point_radius) * weights.ravel(),
             section.interpolate("pretwist", points).ravel(),
-            (self.point_radius >= XV15_PITCH_BEARING_RADIUS_FRACTION * rotor.radius).astype(float),
+            (self.point_radius >= pitch_bearing_radius(parameters)).astype(float),
         )
         omega = rotor.rotational_speed
         teeter_nu = rotor.teeter_frequency_factor * rotor.teeter_frequency_per_rev
@@ -655,7 +660,10 @@ class ElasticBladeModel:
         self.blade_count = rotor.blade_count
         self.teetering = True
         self.mode_count = mode_count
-        # modal structural damping of the blade modes: the configuration's blade.structural_damping_ratio unless given
+        # modal structural damping of the blade modes: the configuration's blade.structural_damping_ratio unless given;
+        # the argument itself is kept, so that a model with other parameters keeps a given value and otherwise follows
+        # the configuration
+        self._blade_damping_ratio_argument = blade_damping_ratio
         if blade_damping_ratio is None:
             blade_damping_ratio = parameters.blade.structural_damping_ratio
         self.blade_damping_ratio = blade_damping_ratio
@@ -767,14 +775,17 @@ class ElasticBladeModel:
         a new model or from ``about_trim_deflection``."""
         basis = self._basis
         return ElasticBladeModel(self.parameters, operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
-                                 blade_damping_ratio=self.blade_damping_ratio,
+                                 blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
                                  _shared=self._shared, _basis=basis)
 
     def with_parameters(self, parameters: SystemParameters) -> "ElasticBladeModel":
         """The system with other parameters (a what-if change mid-run) in the same coordinates: the blade modes of
         this model are kept as a Ritz basis and every matrix is projected on them again with the new data (the
-        modes themselves when the blade structure is unchanged), so a state keeps its physical meaning."""
+        modes themselves when the blade structure is unchanged), so a state keeps its physical meaning. Every
+        constructor choice is kept (in vacuo, mode, torsion-mode and element counts, modes about the trim
+        deflection, and a blade damping ratio given to the constructor; without one the damping is the new
+        ``blade.structural_damping_ratio``)."""
         shared = _SharedData(parameters, self.layout, self.mode_count, self._shared.torsion_mode_count,
                              self._shared.element_count)
         basis = self._basis
@@ -782,7 +793,8 @@ class ElasticBladeModel:
             basis = BladeModalBasis.build(parameters, basis.collective, self.mode_count, shared.torsion_mode_count,
                                           shared.element_count, shared.quadrature, shapes=basis.shapes)
         return ElasticBladeModel(parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
-                                 blade_damping_ratio=None, modes_about_trim_deflection=self.modes_about_trim_deflection,
+                                 blade_damping_ratio=self._blade_damping_ratio_argument,
+                                 modes_about_trim_deflection=self.modes_about_trim_deflection,
                                  _shared=shared, _basis=basis)
 
     def blade_deflection(self, displacement: np.ndarray) -> np.ndarray:
@@ -809,7 +821,8 @@ class ElasticBladeModel:
         mapped = q.copy()
         mapped[shared.mode_indices] = (deflected.shapes.T @ deflected.beam.mass @ blade_deflections).T
         model = ElasticBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
-                                  blade_damping_ratio=self.blade_damping_ratio, modes_about_trim_deflection=True,
+                                  blade_damping_ratio=self._blade_damping_ratio_argument,
+                                  modes_about_trim_deflection=True,
                                   _shared=shared, _basis=deflected)
         return model, mapped
 
