@@ -9,20 +9,26 @@ a mode a of one point with a mode b of the next:
   wrapped to (-pi, pi] and the conjugate of b equally admissible: the distance of the exponents s T / (2 pi) in per
   rev, free of the branch ambiguity of the frequency (Im s is known only modulo Omega, paper IV), and meaningful for
   heavily damped modes whose multipliers all crowd near 0;
-- the shape distance 1 - MAC(v_a, v_b) (Allemang & Brown 1982), again with the conjugate of b admissible.
+- the shape distance 1 - MAC(v_a, v_b) (Allemang & Brown 1982), again with the conjugate of b admissible;
+- optionally, the character distance: half the summed absolute difference of the modes' participation fractions in
+  named groups of coordinates (0 for the same character, 1 for disjoint ones), which does not depend on the branch,
+  the normalisation or the coordinates of a point.
 
-The cost of continuing a by b is C_ab = (d_ab / multiplier_scale)^2 + shape_weight (1 - MAC_ab), and the
-continuation is the assignment of least total cost (``scipy.optimize.linear_sum_assignment``). Eigenvalues move
-continuously with the parameter while shapes exchange at a veering, so the multiplier term dominates: a track follows
-its eigenvalue branch through a veering and, at a true crossing (equal multipliers), the shape term keeps each mode on
-its own branch.
+The cost of continuing a by b is C_ab = (d_ab / multiplier_scale)^2 + shape_weight (1 - MAC_ab) + character_weight
+p_ab, and the continuation is the assignment of least total cost (``scipy.optimize.linear_sum_assignment``). The
+multiplier term keeps a track from jumping to a distant mode; where two modes' multipliers meet (a true crossing, or
+a coincidence modulo the branch: two modes whose frequencies differ by a multiple of Omega have equal multipliers) the
+shape and character terms keep each on its own mode. A veering whose gap is small against ``multiplier_scale``, where
+the two modes exchange their character, is followed by character; a wide one by the eigenvalue branch.
 
 A track is a tuple of one or two mode indices: one for a complex pair or a lone real multiplier, two for the two
 real multipliers of a split pair (a complex pair whose multipliers met on the real axis, at k/2 per rev, and split
 into two real ones: the "1/rev divergence" when they are positive). A track with two members is assigned member by
-member. A track of one member that lands on a real multiplier while a second real multiplier of the same sign is left
-without a track, close to the track's previous multiplier (within ``split_scale`` in the distance above), takes it as
-its second member: the split. A track of two members that finds only one mode (the two real multipliers met again
+member. A track of one complex member that lands on a real multiplier while a second real multiplier of the same sign
+is left without a track takes it as its second member, the split, when the pair's mean exponent real part is that of
+the previous complex pair within ``split_scale`` per rev (the trace of the pair's 2 x 2 block, the sum of the
+exponents, is continuous through the split while the multipliers themselves move apart like the square root of the
+distance from it). A track of two members that finds only one mode (the two real multipliers met again
 and became a complex pair) continues with that one.
 """
 
@@ -37,13 +43,14 @@ from scipy.optimize import linear_sum_assignment
 from ident.errors import IdentificationError
 from ident.mode_tracking import modal_assurance_criterion
 
-DEFAULT_MULTIPLIER_SCALE = 0.02
+DEFAULT_MULTIPLIER_SCALE = 0.05
 """Multiplier distance (per rev) that costs as much as the shape term of a fully dissimilar shape, when
 ``shape_weight`` is 1: neighbouring points of a sweep move a mode's exponent by much less."""
-DEFAULT_SHAPE_WEIGHT = 1.0
+DEFAULT_SHAPE_WEIGHT = 0.5
+DEFAULT_CHARACTER_WEIGHT = 4.0
 DEFAULT_SPLIT_SCALE = 0.05
-"""Largest multiplier distance (per rev) between a track's previous complex multiplier and a second real multiplier
-it takes as the other half of its split."""
+"""Largest difference (per rev) between the mean exponent real part of a split pair and that of the complex pair it
+came from."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,10 +60,16 @@ class FloquetModes:
 
     multipliers: np.ndarray
     vectors: np.ndarray
+    participation: np.ndarray | None = None  # (k, g) fractions of named coordinate groups, rows summing to 1
 
     def __post_init__(self) -> None:
         multipliers = np.asarray(self.multipliers, dtype=complex)
         vectors = np.asarray(self.vectors)
+        if self.participation is not None:
+            fractions = np.asarray(self.participation, dtype=float)
+            if fractions.ndim != 2 or fractions.shape[0] != multipliers.size or not np.all(np.isfinite(fractions)):
+                raise IdentificationError(f"participation must be (k, g) finite fractions, got {fractions.shape}")
+            object.__setattr__(self, "participation", fractions)
         if multipliers.ndim != 1 or vectors.ndim != 2 or vectors.shape[1] != multipliers.size:
             raise IdentificationError(
                 f"multipliers (k,) and vectors (m, k) must agree, got {multipliers.shape} and {vectors.shape}")
@@ -77,9 +90,10 @@ class FloquetModes:
 @dataclass(frozen=True)
 class TrackContinuation:
     """Where each previous track went: ``members[t]`` the indices of its modes at the new point (one or two; empty
-    when it found none), ``cost[t]`` the summed cost of its members, ``margin[t]`` how much more the next best
-    choice of its first member would have cost (small: an ambiguous step, worth a finer step), ``new_modes`` the
-    modes of the new point continuing no track."""
+    when it found none), ``cost[t]`` the summed cost of its members, ``margin[t]`` how much the total cost would rise
+    if track t swapped its first member with that of any other track (small: a near tie between two assignments, an
+    ambiguous step worth a finer one; infinite when there is no other track), ``new_modes`` the modes of the new
+    point continuing no track."""
 
     members: tuple[tuple[int, ...], ...]
     cost: tuple[float, ...]
@@ -107,33 +121,54 @@ def shape_similarity(first: np.ndarray, second: np.ndarray) -> np.ndarray:
 
 def continuation_cost(previous: FloquetModes, current: FloquetModes, *,
                       multiplier_scale: float = DEFAULT_MULTIPLIER_SCALE,
-                      shape_weight: float = DEFAULT_SHAPE_WEIGHT) -> np.ndarray:
-    """C_ab of every previous mode a and current mode b (module docstring)."""
+                      shape_weight: float = DEFAULT_SHAPE_WEIGHT,
+                      character_weight: float = DEFAULT_CHARACTER_WEIGHT) -> np.ndarray:
+    """C_ab of every previous mode a and current mode b (module docstring); the character term where both points
+    give participation fractions."""
     if previous.vectors.shape[0] != current.vectors.shape[0]:
         raise IdentificationError(
             f"the shapes of the two points must have the same length, got {previous.vectors.shape[0]} and "
             f"{current.vectors.shape[0]}")
     distance = multiplier_distance(previous.multipliers, current.multipliers)
     similarity = shape_similarity(previous.vectors, current.vectors)
-    return (distance / multiplier_scale) ** 2 + shape_weight * (1.0 - similarity)
+    cost = (distance / multiplier_scale) ** 2 + shape_weight * (1.0 - similarity)
+    if previous.participation is not None and current.participation is not None:
+        if previous.participation.shape[1] != current.participation.shape[1]:
+            raise IdentificationError("the two points' participation fractions must be over the same groups")
+        character = 0.5 * np.abs(previous.participation[:, None, :] - current.participation[None, :, :]).sum(axis=2)
+        cost = cost + character_weight * character
+    return cost
 
 
 def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
                     multiplier_scale: float = DEFAULT_MULTIPLIER_SCALE, shape_weight: float = DEFAULT_SHAPE_WEIGHT,
-                    split_scale: float = DEFAULT_SPLIT_SCALE) -> TrackContinuation:
-    """Continue ``tracks`` (a sequence of tuples of mode indices of ``previous``) onto the modes of ``current``."""
+                    character_weight: float = DEFAULT_CHARACTER_WEIGHT,
+                    split_scale: float = DEFAULT_SPLIT_SCALE,
+                    track_cost: np.ndarray | None = None) -> TrackContinuation:
+    """Continue ``tracks`` (a sequence of tuples of mode indices of ``previous``) onto the modes of ``current``;
+    ``track_cost`` (tracks, current modes) is added to the cost of every member of a track (what a caller knows of
+    a track beyond its modes, e.g. the frequency its name has been seen at)."""
     tracks = [tuple(int(i) for i in track) for track in tracks]
     used = [i for track in tracks for i in track]
     if any(len(track) not in (1, 2) for track in tracks) or len(set(used)) != len(used) or any(
             not 0 <= i < previous.count for i in used):
         raise IdentificationError("tracks must be disjoint tuples of one or two indices of the previous modes")
-    cost = continuation_cost(previous, current, multiplier_scale=multiplier_scale, shape_weight=shape_weight)
+    cost = continuation_cost(previous, current, multiplier_scale=multiplier_scale, shape_weight=shape_weight,
+                             character_weight=character_weight)
+    if track_cost is not None:
+        track_cost = np.asarray(track_cost, dtype=float)
+        if track_cost.shape != (len(tracks), current.count):
+            raise IdentificationError(f"track_cost must be (tracks, current modes) = ({len(tracks)}, "
+                                      f"{current.count}), got {track_cost.shape}")
     rows = [(t, i) for t, track in enumerate(tracks) for i in track]
     row_cost = cost[[i for _, i in rows]] if rows else np.zeros((0, current.count))
+    if track_cost is not None and rows:
+        row_cost = row_cost + track_cost[[t for t, _ in rows]]
     # the second member of a split pair may find no mode of its own (the pair merged into a complex one): it has a
-    # private "no mode" column costing as much as the farthest admissible split partner
+    # private "no mode" column costing as much as a mode twice as far as the farthest admissible split partner and of
+    # another shape and character
     seconds = [r for r, (t, i) in enumerate(rows) if len(tracks[t]) == 2 and i == tracks[t][1]]
-    unmatched_cost = (split_scale / multiplier_scale) ** 2 + shape_weight
+    unmatched_cost = (2.0 * split_scale / multiplier_scale) ** 2 + shape_weight + character_weight
     padding = np.full((len(rows), len(seconds)), np.inf)
     for column, r in enumerate(seconds):
         padding[r, column] = unmatched_cost
@@ -141,39 +176,53 @@ def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
     finite = np.where(np.isfinite(padded), padded, 1e300)
     assigned_rows, assigned_columns = linear_sum_assignment(finite)
     members: list[list[int]] = [[] for _ in tracks]
-    track_cost = [0.0 for _ in tracks]
+    summed = [0.0 for _ in tracks]
     for row, column in zip(assigned_rows, assigned_columns):
         if column >= current.count:
             continue  # a second member without a mode: the pair merged
         track = rows[row][0]
         members[track].append(int(column))
-        track_cost[track] += float(row_cost[row, column])
+        summed[track] += float(row_cost[row, column])
+
+    def cost_of(t: int, i: int, b: int) -> float:
+        return float(cost[i, b] + (0.0 if track_cost is None else track_cost[t, b]))
+
+    first_member = [members[t][0] if members[t] else -1 for t in range(len(tracks))]
     margin = []
     for t, track in enumerate(tracks):
-        first_row = rows.index((t, track[0]))
-        ordered = np.sort(row_cost[first_row])
-        margin.append(float(ordered[1] - ordered[0]) if ordered.size > 1 else math.inf)
+        best = math.inf
+        a = first_member[t]
+        for u, other in enumerate(tracks):
+            b = first_member[u]
+            if u == t or a < 0 or b < 0:
+                continue
+            swap = (cost_of(t, track[0], b) + cost_of(u, other[0], a) - cost_of(t, track[0], a)
+                    - cost_of(u, other[0], b))
+            best = min(best, float(swap))
+        margin.append(best)
     real = current.is_real
     for t, track in enumerate(tracks):  # two members that are not both real cannot be a split pair: keep the better
         if len(members[t]) == 2 and not (real[members[t][0]] and real[members[t][1]]):
-            keep = min(members[t], key=lambda column: min(cost[i, column] for i in track))
+            keep = min(members[t], key=lambda column: min(cost_of(t, i, column) for i in track))
             members[t] = [keep]
     taken = {column for member in members for column in member}
     free_real = [b for b in range(current.count) if b not in taken and real[b]]
-    distance = multiplier_distance(previous.multipliers, current.multipliers)
-    for b in free_real:  # a split: a real multiplier left over next to a track whose one member became real
+    log_radius = np.log(np.abs(current.multipliers)) / (2.0 * math.pi)  # exponent real part T / (2 pi): per rev
+    previous_log_radius = np.log(np.abs(previous.multipliers)) / (2.0 * math.pi)
+    for b in free_real:  # a split: a real multiplier left over next to a track whose complex member became real
         candidates = []
         for t, track in enumerate(tracks):
-            if len(members[t]) != 1 or not real[members[t][0]] or len(track) != 1:
+            if len(members[t]) != 1 or not real[members[t][0]] or len(track) != 1 or previous.is_real[track[0]]:
                 continue
             partner = members[t][0]
             same_sign = np.sign(current.multipliers[partner].real) == np.sign(current.multipliers[b].real)
-            if same_sign and distance[track[0], b] <= split_scale:
-                candidates.append((float(cost[track[0], b]), t))
+            mismatch = abs(0.5 * (log_radius[partner] + log_radius[b]) - previous_log_radius[track[0]])
+            if same_sign and mismatch <= split_scale:
+                candidates.append((float(mismatch), t))
         if candidates:
             _, t = min(candidates)
             members[t].append(b)
             taken.add(b)
-            track_cost[t] += float(cost[tracks[t][0], b])
+            summed[t] += float(cost_of(t, tracks[t][0], b))
     new_modes = tuple(b for b in range(current.count) if b not in taken)
-    return TrackContinuation(tuple(tuple(m) for m in members), tuple(track_cost), tuple(margin), new_modes)
+    return TrackContinuation(tuple(tuple(m) for m in members), tuple(summed), tuple(margin), new_modes)

@@ -522,12 +522,13 @@ def _coupling_tangent_stiffness(beam: RotatingBeamModel, quadrature: BladeQuadra
 
 def _same_blade_structure(first: SystemParameters, second: SystemParameters) -> bool:
     """True when the blade FE of both parameter sets is the same (section table, its offsets and the elastic-blade
-    data, radius, rotor speed)."""
+    data, the lag frequency factor on its stiffnesses, radius, rotor speed)."""
     a, b = first.blade.section_table, second.blade.section_table
     names = ("radius_fraction", "mass_per_length", "flap_bending_stiffness", "lag_bending_stiffness",
              "torsional_stiffness", "twist")
     offsets = ("mass_centre_forward_of_elastic_axis", "tension_centre_forward_of_elastic_axis")
     return (first.rotor.radius == second.rotor.radius and first.rotor.rotational_speed == second.rotor.rotational_speed
+            and first.rotor.lag_frequency_factor == second.rotor.lag_frequency_factor
             and first.elastic_blade == second.elastic_blade
             and all(getattr(first.blade, name) == getattr(second.blade, name) for name in offsets)
             and all(np.array_equal(getattr(a, name), getattr(b, name)) for name in names))

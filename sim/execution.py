@@ -49,18 +49,25 @@ class SerialExecutor:
 
 
 class ProcessPoolExecutor:
-    """A pool of ``workers`` local processes (spawned), kept until ``close``."""
+    """A pool of ``workers`` local processes (spawned), started at the first map of two or more items (a single
+    item runs here: a refinement point is not worth a process start) and kept until ``close``."""
 
     def __init__(self, workers: int) -> None:
         if workers < 1:
             raise WhirlflutterError(f"--workers {workers}: give at least one worker process")
         self.workers = workers
         self.description = f"{workers} local processes"
-        self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-            initializer=_single_threaded_numerics)
+        self._pool = None
 
     def map(self, function, items):
+        items = list(items)
+        if len(items) < 2:
+            yield from (function(item) for item in items)
+            return
+        if self._pool is None:
+            self._pool = concurrent.futures.ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
+                initializer=_single_threaded_numerics)
         futures = [self._pool.submit(function, item) for item in items]
         try:
             for future in futures:
@@ -70,7 +77,9 @@ class ProcessPoolExecutor:
                 future.cancel()
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
 
 
 class DaskExecutor:

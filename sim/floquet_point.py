@@ -33,6 +33,7 @@ class FloquetPoint:
     defective: np.ndarray  # (k,) bool
     participation: np.ndarray  # (k, g)
     group_labels: tuple[str, ...]
+    group_expected_frequency: np.ndarray  # (g,) rad/s: in-vacuo frequency of a wing group's mode, NaN for the rotor's
     group_frequency: np.ndarray  # (k, g) rad/s: |Im s| on the branch of the group's dominant harmonic
     tracking_vectors: np.ndarray  # (m, k) complex
     floquet_indices: np.ndarray  # (k,) index of each unit in the full ``FloquetResult``
@@ -96,6 +97,8 @@ def floquet_point(inflow_ratio: float, collective: float, result: FloquetResult,
         defective=np.array(result.is_defective[units]),
         participation=np.array(participation),
         group_labels=tuple(g.label for g in groups),
+        group_expected_frequency=np.array([np.nan if g.expected_frequency is None else g.expected_frequency
+                                           for g in groups]),
         group_frequency=frequency,
         tracking_vectors=tracking,
         floquet_indices=units.astype(int),

@@ -10,8 +10,8 @@ Each label is a group of coordinates with a kinetic-energy weight at the rotor s
 - a model with its own rotor coordinates (the elastic-blade modes) gives its rotor groups by
   ``rotor_label_weights()``; eta0 / eta1 name its higher blade modes (torsion, second flap and lag ...).
 Labels in files are ASCII: beta0, beta1, zeta0, zeta1, b, c, t, wing_roll, wing_yaw, wing_axial, eta0, eta1,
-rotor_azimuth, rotor_speed; ``other`` is the least-damped mode left without a label when a model has more modes
-than label groups (``sim.stability``).
+rotor_azimuth, rotor_speed; a model with more modes than label groups names the others after the group they
+participate in most, numbered from 2 (``eta1_2``, ``sim.mode_naming``).
 """
 
 from __future__ import annotations
@@ -39,18 +39,20 @@ LABEL_NAMES: dict[str, str] = {
     "eta1": "differential higher blade modes",
     "rotor_azimuth": "rotor azimuth (neutral)",
     "rotor_speed": "rotor speed",
-    "other": "least-damped mode without a label",
 }
 _WING_DOF_LABEL = {"z_h": "b", "x_h": "c", "alpha_h": "t", "phi_h": "wing_roll", "zeta_h": "wing_yaw", "y_h": "wing_axial"}
 
 
 @dataclass(frozen=True, eq=False)
 class LabelGroup:
-    """A label and the Hermitian weight W with participation energy mean_t p(t)^H W p(t) (displacement part)."""
+    """A label and the Hermitian weight W with participation energy mean_t p(t)^H W p(t) (displacement part);
+    ``expected_frequency`` [rad/s]: the in-vacuo frequency of a wing mode (what a Floquet mode named after it has
+    near zero airspeed), None for the rotor groups."""
 
     label: str
     name: str
     weight: np.ndarray
+    expected_frequency: float | None = None
 
 
 def label_groups(model) -> tuple[LabelGroup, ...]:
@@ -59,7 +61,7 @@ def label_groups(model) -> tuple[LabelGroup, ...]:
     n = layout.count
     omega = model.parameters.rotor.rotational_speed
     mass, stiffness = model.wing_structure
-    _, modes = eigh(stiffness, mass)
+    eigenvalues, modes = eigh(stiffness, mass)
     wing_names = [d.name for d in layout.dofs[:6]]
     energy = np.abs(modes) ** 2 * np.diag(mass)[:, None]  # (dof, mode)
     rows, columns = linear_sum_assignment(-energy / energy.sum(axis=0))  # dof -> mode
@@ -70,7 +72,8 @@ def label_groups(model) -> tuple[LabelGroup, ...]:
         weight = np.zeros((n, n))
         vector = projection[:, mode_index]
         weight[:6, :6] = omega**2 * np.outer(vector, vector)
-        groups.append(LabelGroup(label, LABEL_NAMES[label], weight))
+        groups.append(LabelGroup(label, LABEL_NAMES[label], weight,
+                                 float(np.sqrt(max(eigenvalues[mode_index], 0.0)))))
     blade_count = model.blade_count
     inertia = model.blade_flap_inertia_about_hinge
     rotor_weight = blade_count * inertia * omega**2

@@ -4,17 +4,24 @@ starts, then carried by continuity of the Floquet modes from point to point (``i
 First point: the neutral rotor-azimuth mode (multiplier 1, azimuth participation above one half) is named
 ``rotor_azimuth``; two real multipliers of the same sign with similar shapes form a split pair (one mode whose
 complex pair split on the real axis); units are assigned to the label groups of ``sim.mode_labels`` by maximum total
-participation; a unit left over (a model with more modes than label groups, such as the elastic blade's higher
+participation, less ``FREQUENCY_WEIGHT`` times the relative distance of a unit's frequency from a wing group's
+in-vacuo frequency (two coupled wing-rotor modes can share a wing mode's participation almost equally at low inflow;
+the one near the wing mode's own frequency is that wing mode); a unit left over (a model with more modes than label groups, such as the elastic blade's higher
 modes) is named after the group it participates in most, numbered from 2 (``eta1_2``, ``zeta1_2`` ...), so every mode
 has a name and an instability is always reported under one. Each mode's frequency branch is the dominant harmonic of
 its periodic eigenvector in its own group's coordinates (paper IV).
 
-Next points: every named mode continues onto the Floquet unit(s) that continue it (multiplier and shape continuity,
-through veerings and through the 1/rev split, where a mode holds both real branches, the less stable carrying its
-real part and boundary). Its frequency stays on the branch nearest to the one it had (so curves are continuous and a
-name never jumps to another member of a harmonic family). A continuation whose cost is high or whose choice is
-ambiguous is reported (``Continuation.ambiguous``) so that the sweep can take a finer step there; what stays
-ambiguous at the finest step, and a mode that appears or vanishes, is a caveat of the point.
+Next points: every named mode continues onto the Floquet unit(s) that continue it (``ident.floquet_tracking``:
+multiplier and shape continuity, plus the unit's participation in the mode's own group and the frequency at which
+that group sees it, ``_character_cost``; through the 1/rev split a mode holds both real branches, the less stable
+carrying its real part and boundary). A name follows its mode continuously: through a wide veering, where two
+modes hand their characters over gradually, it stays on its branch, so a mode named at low inflow may end with
+another group's character (``NamedMode.participation`` says which, and a critical inflow ratio reports its
+``dominant_group``). Its frequency branch is the paper's, the
+dominant harmonic of its periodic eigenvector in its own group's coordinates, at every point. A continuation whose
+cost is high or whose choice is a near tie is reported (``Continuation.ambiguous``) so that the sweep can take a
+finer step there; what stays ambiguous at the finest step, and a mode that appears or vanishes, is a caveat of the
+point.
 """
 
 from __future__ import annotations
@@ -31,13 +38,35 @@ from sim.floquet_point import FloquetPoint
 from sim.mode_labels import LABEL_NAMES
 
 NEUTRAL_MULTIPLIER_TOLERANCE = 1e-6
+MULTIPLIER_SCALE = 0.2
+"""Exponent move (per rev) between neighbouring points that costs as much as a change of shape (``ident.
+floquet_tracking``) or a quarter of a mode's own-group participation: a name goes with its character where that is
+clear, and continuity decides where it is not; a jump to a mode a whole rev away costs 25 times more."""
+FREQUENCY_SCALE = 0.2
+"""Change of a mode's own-group frequency (per rev) from one point to the next that costs as much as a change of its
+multiplier by the tracking's multiplier scale."""
+FREQUENCY_WEIGHT = 0.5
+"""Weight of a unit's relative frequency distance from a wing group's in-vacuo frequency (capped at 1) against its
+participation fraction, in the first point's naming."""
 SPLIT_SHAPE_CORRELATION = 0.5
 """MAC of two real units' shapes above which they are one split pair at the first point."""
-AMBIGUOUS_COST = 1.0
-"""A continuation of this cost or more (a multiplier move of 0.02/rev with the same shape, or a shape that changed
-completely) is worth a finer step."""
+PARTICIPATION_WEIGHT = 4.0
+"""Weight of a unit's missing participation in a mode's own group, 1 - p, in the cost of continuing the mode on it:
+through a veering, where two modes hand their characters over, a name goes with its character (a unit with 0.9 of
+the chord group's energy is the chord mode rather than one with 0.4 a multiplier step away), while the multiplier
+term keeps a name from jumping to a distant mode of similar character."""
+FINER_STEP_COST = 1.0
+"""A continuation of this cost or more (a multiplier moved by 0.05/rev in one step, or a change of shape or
+character) is worth a finer step: where two modes' multipliers cross, a fast-moving mode may land on the other."""
+LOST_COST = 25.0
+"""A continuation of this cost or more at the finest step (the multiplier moved by 0.25/rev) is a lost track."""
+HEAVILY_DAMPED = -0.5
+"""Re(s)/Omega below which a mode (before and after a step) decays by a factor e^pi per revolution or more: its
+continuation does not ask for a finer step, nor is its ambiguity a caveat (its name cannot matter for stability; a
+mode that comes back above this is followed again)."""
 AMBIGUOUS_MARGIN = 0.05
-"""A continuation whose second-best choice costs less than this more is worth a finer step."""
+"""Two tracks whose swapped continuation would cost less than this more are a near tie: worth a finer step, and a
+caveat at the finest one."""
 
 
 @dataclass(frozen=True)
@@ -89,14 +118,20 @@ class NamedPoint:
 
 @dataclass(frozen=True, eq=False)
 class Continuation:
-    """The named next point, and whether the step was ambiguous (``reasons`` say where)."""
+    """The named next point; ``reasons`` say where the step was ambiguous (a near tie, a lost or new mode: a caveat
+    if it stays so at the finest step), ``coarse`` where a mode moved enough to deserve a finer step."""
 
     named: NamedPoint
     reasons: tuple[str, ...]
+    coarse: tuple[str, ...] = ()
 
     @property
     def ambiguous(self) -> bool:
         return bool(self.reasons)
+
+    @property
+    def wants_finer_step(self) -> bool:
+        return bool(self.reasons or self.coarse)
 
 
 def _tracking_modes(point: FloquetPoint) -> FloquetModes:
@@ -151,9 +186,7 @@ def name_first_point(point: FloquetPoint) -> NamedPoint:
     labels = point.group_labels
     fractions = point.participation
     count = point.unit_count
-    azimuth = labels.index("rotor_speed")
-    neutral = [k for k in range(count) if abs(point.multipliers[k] - 1.0) < NEUTRAL_MULTIPLIER_TOLERANCE
-               and fractions[k, azimuth] > 0.5][:1]
+    neutral = [] if _neutral_unit(point) is None else [_neutral_unit(point)]
     used = set(neutral)
     units: list[tuple[int, ...]] = []
     real = [k for k in range(count) if point.real_multiplier[k] and k not in used]
@@ -169,6 +202,11 @@ def name_first_point(point: FloquetPoint) -> NamedPoint:
                 break
     units.extend((k,) for k in range(count) if k not in used)
     cost = np.stack([-fractions[list(members)].mean(axis=0) for members in units])
+    expected = point.group_expected_frequency
+    for row, members in enumerate(units):
+        primary = max(members, key=lambda k: abs(point.multipliers[k]))
+        distance = np.abs(point.group_frequency[primary] - expected) / np.where(expected > 0, expected, np.inf)
+        cost[row] += FREQUENCY_WEIGHT * np.where(np.isfinite(expected), np.minimum(distance, 1.0), 0.0)
     rows, columns = linear_sum_assignment(cost)
     modes = []
     if neutral:
@@ -194,37 +232,59 @@ def name_first_point(point: FloquetPoint) -> NamedPoint:
     return NamedPoint(point, _ordered(modes), tuple(_defective_caveats(point, modes)))
 
 
+def _neutral_unit(point: FloquetPoint) -> int | None:
+    """The neutral rotor-azimuth unit: multiplier 1 (the free rotor's azimuth), azimuth participation above half."""
+    azimuth = point.group_labels.index("rotor_speed")
+    for k in range(point.unit_count):
+        if abs(point.multipliers[k] - 1.0) < NEUTRAL_MULTIPLIER_TOLERANCE and point.participation[k, azimuth] > 0.5:
+            return k
+    return None
+
+
 def continue_names(previous: NamedPoint, point: FloquetPoint) -> Continuation:
-    """The modes of ``point`` named by continuity from ``previous`` (module docstring)."""
-    tracks = [mode.members for mode in previous.modes]
-    continuation = continue_tracks(tracks, _tracking_modes(previous.point), _tracking_modes(point))
-    omega = point.rotational_speed
-    modes, reasons, caveats = [], [], []
-    for before, members, cost, margin in zip(previous.modes, continuation.members, continuation.cost,
-                                            continuation.margin):
+    """The modes of ``point`` named by continuity from ``previous`` (module docstring); the neutral rotor-azimuth
+    mode is recognised at every point by its multiplier 1, not tracked."""
+    neutral = _neutral_unit(point)
+    previous_modes = [m for m in previous.modes if m.label != "rotor_azimuth"]
+    tracks = [mode.members for mode in previous_modes]
+    keep = [k for k in range(point.unit_count) if k != neutral]
+    subset = FloquetModes(point.multipliers[keep], point.tracking_vectors[:, keep])
+    continuation = continue_tracks(tracks, _tracking_modes(previous.point), subset,
+                                   multiplier_scale=MULTIPLIER_SCALE, track_cost=_character_cost(previous_modes, point,
+                                                                                                  keep))
+    modes, reasons, caveats, coarse = [], [], [], []
+    if neutral is not None:
+        modes.append(_mode(point, "rotor_azimuth", (neutral,), 0.0))
+    for before, subset_members, cost, margin in zip(previous_modes, continuation.members, continuation.cost,
+                                                   continuation.margin):
+        members = tuple(keep[k] for k in subset_members)
         if not members:
             caveats.append(Caveat(CaveatKind.NOT_CONVERGED, "mode tracking",
                                   f"mode {before.label} found no continuation", point.inflow_ratio))
             reasons.append(f"{before.label} lost")
             continue
-        if cost >= AMBIGUOUS_COST * len(members) or margin < AMBIGUOUS_MARGIN:
+        damped = (before.real_part_per_rev < HEAVILY_DAMPED and
+                  max(point.principal_exponents[k].real for k in members) / point.rotational_speed < HEAVILY_DAMPED)
+        if not damped and (cost >= LOST_COST * len(members) or margin < AMBIGUOUS_MARGIN):
             reasons.append(f"{before.label} (cost {cost:.3g}, margin {margin:.3g})")
+        elif not damped and cost >= FINER_STEP_COST * len(members):
+            coarse.append(before.label)
         primary = max(members, key=lambda k: abs(point.multipliers[k]))
         modes.append(_mode(point, before.label, members,
-                           _nearest_branch(point.principal_exponents[primary], bool(point.real_multiplier[primary]),
-                                           before.exponent.imag, omega)))
+                           _branch_frequency(point, primary, _group_of(point, before.label), before.exponent.imag)))
     taken = {m.label for m in modes}
-    for unit in continuation.new_modes:
+    for unit in (keep[k] for k in continuation.new_modes):
         label = _leftover_label(point, unit, taken)
         taken.add(label)
         group = point.group_index(label.rpartition("_")[0])
         modes.append(_mode(point, label, (unit,), point.group_frequency[unit, group]))
-        caveats.append(Caveat(CaveatKind.NOT_CONVERGED, "mode tracking",
-                              f"mode {label} appeared without a continuation from the previous point",
-                              point.inflow_ratio))
-        reasons.append(f"{label} appeared")
+        if point.principal_exponents[unit].real / point.rotational_speed >= HEAVILY_DAMPED:
+            caveats.append(Caveat(CaveatKind.NOT_CONVERGED, "mode tracking",
+                                  f"mode {label} appeared without a continuation from the previous point",
+                                  point.inflow_ratio))
+            reasons.append(f"{label} appeared")
     named = NamedPoint(point, _ordered(modes), tuple(caveats) + tuple(_defective_caveats(point, modes)))
-    return Continuation(named, tuple(reasons))
+    return Continuation(named, tuple(reasons), tuple(coarse))
 
 
 def with_ambiguity_caveat(continuation: Continuation) -> NamedPoint:
@@ -238,15 +298,41 @@ def with_ambiguity_caveat(continuation: Continuation) -> NamedPoint:
     return NamedPoint(named.point, named.modes, named.caveats + (caveat,))
 
 
-def _nearest_branch(principal: complex, real: bool, previous_frequency: float, omega: float) -> float:
-    """|Im s| of the branch of ``principal`` (or its conjugate) nearest to ``previous_frequency`` (rad/s)."""
-    candidates = []
-    for sign in ((1.0,) if real else (1.0, -1.0)):
-        k = round((previous_frequency - sign * principal.imag) / omega)
-        for shift in (k - 1, k, k + 1):
-            candidates.append(sign * principal.imag + shift * omega)
-    best = min(candidates, key=lambda f: (abs(f - previous_frequency), -f))
-    return abs(best)
+def _character_cost(modes, point: FloquetPoint, keep) -> np.ndarray:
+    """(modes, kept units): what continuing a mode on a unit costs beyond multiplier and shape continuity, from the
+    mode's own label group: ``PARTICIPATION_WEIGHT`` (1 - the unit's participation in it), and
+    ((f_unit - f_mode) / (Omega FREQUENCY_SCALE))^2, at most ``LOST_COST``, with f the frequency of the group's
+    dominant harmonic (the fixed-frame frequency at which the motion that names the mode is seen): two modes whose
+    multipliers meet (frequencies equal modulo Omega, e.g. a wing torsion mode near 1.3/rev and a wing yaw mode near
+    3.3/rev) differ in it."""
+    omega = point.rotational_speed
+    cost = np.zeros((len(modes), len(keep)))
+    for row, mode in enumerate(modes):
+        group = _group_of(point, mode.label)
+        frequency = np.array([_branch_frequency(point, unit, group, mode.exponent.imag) for unit in keep])
+        cost[row] = np.minimum(((frequency - mode.exponent.imag) / (omega * FREQUENCY_SCALE)) ** 2, LOST_COST)
+        cost[row] += PARTICIPATION_WEIGHT * (1.0 - point.participation[keep, group])
+    return cost
+
+
+def _branch_frequency(point: FloquetPoint, unit: int, group: int, previous_frequency: float) -> float:
+    """A unit's frequency as the mode of ``group`` continuing from ``previous_frequency`` (rad/s) sees it: the
+    group's dominant harmonic for a complex pair; for a real multiplier, whose branches k Omega / 2 (k even for a
+    positive multiplier, odd for a negative one) are all alike, the branch nearest to ``previous_frequency`` (so a
+    complex mode locking onto 1/rev splits into 1/rev branches, the paper's "1/rev divergence")."""
+    if not point.real_multiplier[unit]:
+        return float(point.group_frequency[unit, group])
+    omega = point.rotational_speed
+    offset = 0.0 if point.multipliers[unit].real > 0 else 0.5 * omega
+    k = round((previous_frequency - offset) / omega)
+    return abs(offset + max(k, 0) * omega) if offset == 0.0 else abs(offset + k * omega)
+
+
+def _group_of(point: FloquetPoint, label: str) -> int:
+    """The label group whose coordinates fix a mode's frequency branch: its own, or its base group's (eta1_2)."""
+    if label in point.group_labels:
+        return point.group_index(label)
+    return point.group_index(label.rpartition("_")[0])
 
 
 def _defective_caveats(point: FloquetPoint, modes) -> list[Caveat]:

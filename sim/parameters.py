@@ -120,6 +120,9 @@ class RotorParameters:
     precone_deg: float = spec()
     teeter_frequency_per_rev: float = spec(None, Check.POSITIVE)
     teeter_frequency_factor: float = spec(None, Check.POSITIVE)
+    lag_frequency_factor: float = spec(None, Check.POSITIVE)
+    """f_nu_zeta of the paper's Fig. 13: the rigid-blade lag table times it; the elastic blade's bending stiffnesses
+    (flap and lag) times its square ("increasing the blade stiffnesses by a factor of f^2", paper V.B)."""
     teeter_damping_ratio: float = spec(None, Check.NON_NEGATIVE)
     hub_polar_inertia: float = spec("inertia", Check.NON_NEGATIVE)
     root_cutout: float = spec(None, Check.FRACTION)
@@ -186,7 +189,6 @@ class RigidBladeParameters:
     coning_frequency_per_rev: float = spec(None, Check.POSITIVE)
     lag_table_collective_deg: tuple[float, ...] = spec()
     lag_table_frequency_per_rev: tuple[float, ...] = spec()
-    lag_frequency_factor: float = spec(None, Check.POSITIVE)
     flap_damping_ratio: float = spec(None, Check.NON_NEGATIVE)
     lag_damping_ratio: float = spec(None, Check.NON_NEGATIVE)
 

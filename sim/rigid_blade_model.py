@@ -133,7 +133,7 @@ class RigidBladeModel:
         speed = parameters.flight_speed(operating_point.inflow_ratio)
         self.flight_speed = speed
         props = _shared.properties
-        nu_lag = parameters.rigid_blade.lag_frequency_factor * np.interp(
+        nu_lag = parameters.rotor.lag_frequency_factor * np.interp(
             math.degrees(operating_point.collective),
             parameters.rigid_blade.lag_table_collective_deg,
             parameters.rigid_blade.lag_table_frequency_per_rev,

@@ -475,7 +475,9 @@ def xv15_section_properties(parameters: SystemParameters) -> SpanwiseSectionProp
     """Blade section properties of the (scaled) section table of ``parameters`` (``blade.section_table``, XV-15 deck
     format), SI.
 
-    From the table: m, EI_flap, EI_lag, GJ, twist. Pretwist is taken relative to 0.75 R
+    From the table: m, EI_flap, EI_lag, GJ, twist; the bending stiffnesses times the square of
+    ``rotor.lag_frequency_factor`` (paper V.B: the elastic blade's lag frequency is raised by "increasing the blade
+    stiffnesses by a factor of f^2"; read as the flap and lag bending stiffnesses, which set the coupled lag mode). Pretwist is taken relative to 0.75 R
     (``COLLECTIVE_REFERENCE_RADIUS_FRACTION``) so that the collective is the pitch at 0.75 R (as in
     ``sim.rigid_blade_model``). Not in the table, from ``elastic_blade``: I_c = m k_m^2 with k_m =
     ``mass_radius_of_gyration``, I_t = ``thicknesswise_mass_moment_fraction`` I_c, EA = ``axial_stiffness``
@@ -491,8 +493,8 @@ def xv15_section_properties(parameters: SystemParameters) -> SpanwiseSectionProp
     return SpanwiseSectionProperties(
         radius=radius,
         mass_per_length=table.mass_per_length,
-        flap_bending_stiffness=table.flap_bending_stiffness,
-        lag_bending_stiffness=table.lag_bending_stiffness,
+        flap_bending_stiffness=table.flap_bending_stiffness * parameters.rotor.lag_frequency_factor**2,
+        lag_bending_stiffness=table.lag_bending_stiffness * parameters.rotor.lag_frequency_factor**2,
         torsional_stiffness=table.torsional_stiffness,
         axial_stiffness=np.full(radius.size, elastic.axial_stiffness),
         chordwise_mass_moment=chordwise,

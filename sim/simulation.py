@@ -515,7 +515,8 @@ def modal_state(analysis, label: str, amplitude: float, coordinate_scale: np.nda
     n = model.dimension
     scale = np.ones(n) if coordinate_scale is None else np.asarray(coordinate_scale, dtype=float)
     vector = analysis.floquet.periodic_eigenvectors[0, :, mode.floquet_index]
-    group = next(g for g in label_groups(model) if g.label == label)
+    groups = {g.label: g for g in label_groups(model)}
+    group = groups.get(label) or groups[label.rpartition("_")[0]]  # a numbered mode (eta1_2) has its group's
     own = np.abs(np.diag(group.weight)) > 0
     if not np.any(own):
         own = np.ones(n, dtype=bool)
@@ -524,8 +525,8 @@ def modal_state(analysis, label: str, amplitude: float, coordinate_scale: np.nda
 
 
 def _mode_initial_state(model, trim: TrimResult, perturbation: ModePerturbation):
-    from sim.stability import analyze_stability
+    from sim.sweep import analyze_by_continuation
 
-    state = modal_state(analyze_stability(model, trim.inflow_ratio), perturbation.label, perturbation.amplitude)
+    state = modal_state(analyze_by_continuation(model, trim.inflow_ratio), perturbation.label, perturbation.amplitude)
     n = model.dimension
     return trim.displacement + state[:n], state[n:]

@@ -1,15 +1,22 @@
 """Stability versus inflow ratio (paper Figs. 4-5) and the critical inflow ratio of every mode.
 
-``floquet_sweep`` analyses the trimmed system at each inflow ratio (``sim.stability``), keeping labels continuous
-from point to point, collects one curve per named mode, and refines the first zero crossing of each mode's real part
-(the critical inflow ratio V_f / (Omega R), paper V) by Brent's method on the full analysis between the bracketing
-points. An interrupted sweep (Ctrl-C) returns what it computed, marked incomplete.
+``floquet_sweep`` analyses the trimmed system at each inflow ratio (``sim.stability.analyze_point``; the points are
+independent, so they may come from an executor of ``sim.execution`` and from the on-disk ``sim.point_cache``), then
+names the modes along the sweep by continuity (``sim.mode_naming``): the names are given by participation at the
+lowest inflow ratio ``CONTINUATION_START`` (a sweep that starts higher is preceded by unreported points from there, so
+a sweep or a one-point analysis names the modes as the sweep from low inflow does), and a step whose continuation is
+ambiguous is taken again in halves (up to ``MAXIMUM_SUBDIVISIONS`` times). It collects one curve per named mode and
+refines the first zero crossing of each mode's real part (the critical inflow ratio V_f / (Omega R), paper V) by
+Brent's method, each trial point named by continuity from the bracket's lower end. A mode unstable at the first
+inflow ratio is reported as unstable from the start. An interrupted sweep (Ctrl-C, SIGTERM) returns the points it
+has, in order, marked incomplete.
 """
 
 from __future__ import annotations
 
-import functools
+import hashlib
 import math
+import pickle
 from dataclasses import dataclass
 from typing import Callable
 
@@ -18,15 +25,107 @@ from scipy.optimize import brentq
 
 from sim.caveats import Caveat, CaveatKind
 from sim.errors import ModeNotFoundError, WhirlflutterError
-from sim.stability import StabilityResult, analyze_stability, critical_crossing
+from sim.execution import Executor, SerialExecutor
+from sim.floquet_point import FloquetPoint
+from sim.linearization import DEFAULT_AZIMUTH_SAMPLES
+from sim.mode_naming import NamedPoint, continue_names, name_first_point, with_ambiguity_caveat
+from sim.point_cache import PointCache
+from sim.stability import StabilityResult, analyze_point, critical_crossing, stability_result
 
 CRITICAL_TOLERANCE = 1e-4  # on the inflow ratio
 CONTINUATION_START = 0.05
-"""Mode names come from the continuation from low inflow: a sweep (or a one-point analysis) that starts higher is
-preceded by unreported points from here up, every ``CONTINUATION_STEP``, so that its first point is named as the
-sweep from ``CONTINUATION_START`` names it."""
+"""Mode names come from the continuation from low inflow (module docstring)."""
 CONTINUATION_STEP = 0.05
+MAXIMUM_SUBDIVISIONS = 4
+"""An ambiguous continuation step is halved up to this many times (a step of 0.01 down to 0.000625)."""
 EXCLUDED_FROM_CRITICAL = ("rotor_azimuth",)  # neutral by construction (free rotor)
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """How each point is analysed: azimuth samples of the linearisation, Floquet tolerance, and the wing in
+    ``wing_element_count`` finite elements (None: condensed to its tip, paper III.B)."""
+
+    azimuth_samples: int = DEFAULT_AZIMUTH_SAMPLES
+    floquet_tolerance: float = 1e-10
+    wing_element_count: int | None = None
+
+
+class PointTask:
+    """The analysis of one inflow ratio of ``model`` with ``settings``: a picklable function for the executors."""
+
+    def __init__(self, model, settings: AnalysisSettings) -> None:
+        self.model = model
+        self.settings = settings
+
+    def __call__(self, inflow_ratio: float) -> FloquetPoint:
+        return analyze_point(self.model, float(inflow_ratio), azimuth_samples=self.settings.azimuth_samples,
+                             floquet_tolerance=self.settings.floquet_tolerance,
+                             wing_element_count=self.settings.wing_element_count).point
+
+
+def model_fingerprint(model) -> str:
+    """What makes a model's analyses differ: its kind, parameters and options (``model.options``)."""
+    digest = hashlib.sha256()
+    digest.update(model.name.encode())
+    digest.update(pickle.dumps(model.parameters, protocol=4))
+    digest.update(repr(model.options).encode())
+    return digest.hexdigest()
+
+
+class PointSource:
+    """Analysed points of one model: from the cache, else computed (by the executor for many points at once)."""
+
+    def __init__(self, model, settings: AnalysisSettings, *, executor: Executor | None = None,
+                 cache: PointCache | None = None, task: Callable[[float], FloquetPoint] | None = None) -> None:
+        self.task = task if task is not None else PointTask(model, settings)
+        self.executor = executor if executor is not None else SerialExecutor()
+        self.cache = cache
+        self._settings_key = (settings.azimuth_samples, settings.floquet_tolerance, settings.wing_element_count)
+        self._fingerprint = model_fingerprint(model) if cache is not None else ""
+        self.computed = 0
+
+    def _key(self, ratio: float) -> str:
+        return self.cache.key(self._fingerprint, ratio, self._settings_key)
+
+    def points(self, ratios, progress: Callable[[int, int, float], None] | None = None
+               ) -> tuple[list[FloquetPoint], bool]:
+        """(points of the first consecutive ratios done, complete): the cached ones at once, the others computed."""
+        ratios = [float(r) for r in ratios]
+        found: dict[int, FloquetPoint] = {}
+        if self.cache is not None:
+            for k, ratio in enumerate(ratios):
+                cached = self.cache.get(self._key(ratio))
+                if cached is not None:
+                    found[k] = cached
+        missing = [k for k in range(len(ratios)) if k not in found]
+        results: list[FloquetPoint] = []
+        complete = True
+        computed = iter(self.executor.map(self.task, [ratios[k] for k in missing]))
+        try:
+            for k in range(len(ratios)):
+                if k not in found:
+                    point = next(computed)
+                    self.computed += 1
+                    if self.cache is not None:
+                        self.cache.put(self._key(ratios[k]), point)
+                    found[k] = point
+                results.append(found[k])
+                if progress is not None:
+                    progress(k + 1, len(ratios), ratios[k])
+        except KeyboardInterrupt:
+            complete = False
+        finally:
+            close = getattr(computed, "close", None)
+            if close is not None:
+                close()
+        return results, complete
+
+    def point(self, ratio: float) -> FloquetPoint:
+        points, complete = self.points([ratio])
+        if not complete:
+            raise KeyboardInterrupt
+        return points[0]
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,6 +158,9 @@ class CriticalInflow:
     real_multiplier: bool
     refined: bool = False
     unstable_from_start: bool = False
+    dominant_group: str | None = None
+    """The label group the mode participates in most where it first is unstable: a name follows its mode
+    continuously from low inflow, and a mode may have taken another group's character by then."""
 
     @property
     def unstable(self) -> bool:
@@ -93,7 +195,9 @@ class SweepResult:
     complete: bool
     residual_evaluations: int
     caveats: tuple[Caveat, ...] = ()
-    """Every point's caveats (trim, Floquet) and the refinements that fell back (``sim.caveats``)."""
+    """Every point's caveats (trim, Floquet, naming) and the refinements that fell back (``sim.caveats``)."""
+    points: tuple[NamedPoint, ...] = ()
+    """The named points of the sweep (its grid), for continuing from them."""
 
     def curve(self, label: str) -> ModeCurve:
         for curve in self.modes:
@@ -147,43 +251,83 @@ def parse_inflow_range(text: str, *, option: str = "--inflow") -> np.ndarray:
     return values
 
 
+def continuation_ratios(first: float, start: float = CONTINUATION_START) -> list[float]:
+    """The unreported inflow ratios from ``start`` up to below ``first``, every ``CONTINUATION_STEP``."""
+    ratios = []
+    ratio = start
+    while ratio < first - 0.5 * CONTINUATION_STEP:
+        ratios.append(ratio)
+        ratio = round(ratio + CONTINUATION_STEP, 12)
+    return ratios
+
+
+def continue_with_subdivision(previous: NamedPoint, point: FloquetPoint, source: PointSource | None,
+                              depth: int = 0) -> NamedPoint:
+    """``point`` named by continuity from ``previous``; an ambiguous step is taken again through its midpoint (not
+    when ``source`` is None: an interrupted sweep computes no more points)."""
+    continuation = continue_names(previous, point)
+    if not continuation.wants_finer_step or depth >= MAXIMUM_SUBDIVISIONS or source is None:
+        return with_ambiguity_caveat(continuation)
+    middle = source.point(round(0.5 * (previous.inflow_ratio + point.inflow_ratio), 12))
+    named_middle = continue_with_subdivision(previous, middle, source, depth + 1)
+    named = continue_with_subdivision(named_middle, point, source, depth + 1)
+    tracking = tuple(c for c in named_middle.caveats if c.quantity == "mode tracking")
+    return NamedPoint(named.point, named.modes, tracking + named.caveats) if tracking else named
+
+
+def name_along(points, source: PointSource | None, start: NamedPoint | None = None) -> list[NamedPoint]:
+    """Names of consecutive points: continued from ``start`` (or given by participation at the first point)."""
+    named = []
+    previous = start
+    for point in points:
+        previous = name_first_point(point) if previous is None else continue_with_subdivision(previous, point, source)
+        named.append(previous)
+    return named
+
+
 def floquet_sweep(
     model,
     inflow_ratios,
     *,
     progress: Callable[[int, int, float], None] | None = None,
     refine_critical: bool = True,
-    analysis: Callable = analyze_stability,
+    settings: AnalysisSettings = AnalysisSettings(),
     wing_element_count: int | None = None,
+    executor: Executor | None = None,
+    cache: PointCache | None = None,
+    start: NamedPoint | None = None,
+    point_task: Callable[[float], FloquetPoint] | None = None,
 ) -> SweepResult:
     """Analyse ``model`` at each inflow ratio (ascending) and find each mode's critical inflow ratio.
 
-    ``wing_element_count`` N is passed to ``analysis``: the wing in N finite elements (None: condensed to its tip)."""
+    ``wing_element_count`` N: the wing in N finite elements (None: condensed to its tip). ``executor`` computes the
+    points (default: here, serially; the numbers do not depend on it), ``cache`` keeps them on disk. ``start``: a
+    named point at a lower inflow ratio to continue the names from (a study continues them along its parameter);
+    default: from ``CONTINUATION_START``. ``point_task`` replaces the analysis of a point (tests)."""
     if wing_element_count is not None:
-        analysis = functools.partial(analysis, wing_element_count=wing_element_count)
+        settings = AnalysisSettings(settings.azimuth_samples, settings.floquet_tolerance, wing_element_count)
     ratios = np.asarray(inflow_ratios, dtype=float)
     if ratios.ndim != 1 or len(ratios) == 0 or np.any(np.diff(ratios) <= 0):
         raise WhirlflutterError("inflow ratios of a sweep must be a non-empty ascending list")
-    points: list[StabilityResult] = []
-    complete = True
-    previous = continuation_point(model, float(ratios[0]), analysis)
-    try:
-        for k, ratio in enumerate(ratios):
-            collective = None if previous is None else previous.trim.collective
-            result = analysis(model, float(ratio), initial_collective=collective, previous=previous)
-            points.append(result)
-            previous = result
-            if progress is not None:
-                progress(k + 1, len(ratios), float(ratio))
-    except KeyboardInterrupt:
-        complete = False
-    if not points:
+    source = PointSource(model, settings, executor=executor, cache=cache, task=point_task)
+    prefix = continuation_ratios(float(ratios[0]), CONTINUATION_START if start is None else start.inflow_ratio)
+    if start is not None:
+        prefix = [r for r in prefix if r > start.inflow_ratio]
+    total = len(prefix) + len(ratios)
+
+    def grid_progress(done: int, count: int, value: float) -> None:
+        if progress is not None and done > len(prefix):
+            progress(done - len(prefix), len(ratios), value)
+
+    points, complete = source.points([*prefix, *ratios], grid_progress)
+    if len(points) <= len(prefix):
         raise KeyboardInterrupt
-    done = ratios[: len(points)]
-    curves = _curves(points)
+    named_all = name_along(points, source if complete else None, start)
+    named = named_all[len(prefix):]
+    done = ratios[: len(named)]
+    curves = _curves(named)
+    caveats = [c for p in named for c in p.point.caveats + p.caveats]
     critical = []
-    caveats = [c for p in points for c in p.caveats]
-    evaluations = sum(p.residual_evaluations for p in points)
     for curve in curves:
         if curve.label in EXCLUDED_FROM_CRITICAL:
             continue
@@ -192,14 +336,15 @@ def floquet_sweep(
         if k is None:
             if from_start:
                 critical.append(CriticalInflow(curve.label, None, float(curve.frequency_per_rev[0]),
-                                               bool(curve.real_multiplier[0]), unstable_from_start=True))
+                                               bool(curve.real_multiplier[0]), unstable_from_start=True,
+                                               dominant_group=_dominant_group(named[0], curve.label)))
             else:
                 critical.append(CriticalInflow(curve.label, None, None, False))
             continue
         value, refined = float(done[k]), False
         if refine_critical and complete:
             try:
-                value, refined, reason = _refine(model, curve.label, points[k - 1], points[k], analysis)
+                value, refined, reason = _refine(source, curve.label, named[k - 1], named[k])
                 if not refined:
                     caveats.append(Caveat(CaveatKind.NOT_REFINED, f"critical inflow ratio of {curve.label}",
                                           reason, value))
@@ -207,41 +352,53 @@ def floquet_sweep(
                 complete = False
         first = 0 if from_start else k
         critical.append(CriticalInflow(curve.label, value, float(curve.frequency_per_rev[first]),
-                                       bool(curve.real_multiplier[first]), refined, from_start))
+                                       bool(curve.real_multiplier[first]), refined, from_start,
+                                       _dominant_group(named[first], curve.label)))
     return SweepResult(
         model.name,
         done,
-        np.array([p.trim.collective for p in points]),
+        np.array([p.point.collective for p in named]),
         curves,
         tuple(critical),
         complete,
-        evaluations,
+        sum(p.point.residual_evaluations for p in named),
         tuple(caveats),
+        tuple(named),
     )
 
 
-def continuation_point(model, inflow_ratio: float, analysis: Callable = analyze_stability) -> StabilityResult | None:
-    """The analysis at the last continuation point below ``inflow_ratio`` (from ``CONTINUATION_START`` in steps of
-    ``CONTINUATION_STEP``), continued point by point so that its names follow the modes from low inflow; None when
-    ``inflow_ratio`` is at the start. Pass it as ``previous`` to name the modes at ``inflow_ratio`` the same way."""
-    previous = None
-    ratio = CONTINUATION_START
-    while ratio < inflow_ratio - 0.5 * CONTINUATION_STEP:
-        previous = analysis(model, ratio, initial_collective=None if previous is None else previous.trim.collective,
-                            previous=previous)
-        ratio = round(ratio + CONTINUATION_STEP, 12)
-    return previous
+def analyze_by_continuation(model, inflow_ratio: float, *, settings: AnalysisSettings = AnalysisSettings(),
+                            cache: PointCache | None = None) -> StabilityResult:
+    """The full stability analysis at one inflow ratio (trim, Floquet result, mode shapes) with its modes named as
+    the sweep from low inflow names them."""
+    source = PointSource(model, settings, cache=cache)
+    named = name_along([source.point(r) for r in continuation_ratios(inflow_ratio)], source)
+    analysis = analyze_point(model, float(inflow_ratio), azimuth_samples=settings.azimuth_samples,
+                             floquet_tolerance=settings.floquet_tolerance,
+                             wing_element_count=settings.wing_element_count)
+    point = name_first_point(analysis.point) if not named else continue_with_subdivision(named[-1], analysis.point,
+                                                                                         source)
+    return stability_result(analysis, point)
 
 
-def analyze_by_continuation(model, inflow_ratio: float, analysis: Callable = analyze_stability) -> StabilityResult:
-    """The stability analysis at one inflow ratio with its modes named as the continuation from low inflow names
-    them (``continuation_point``), not by participation at that point alone."""
-    previous = continuation_point(model, inflow_ratio, analysis)
-    return analysis(model, inflow_ratio, initial_collective=None if previous is None else previous.trim.collective,
-                    previous=previous)
+def _dominant_group(point: NamedPoint, label: str) -> str | None:
+    mode = next((m for m in point.modes if m.label == label), None)
+    if mode is None:
+        return None
+    return point.point.group_labels[int(np.argmax(mode.participation))]
 
 
-def _curves(points: list[StabilityResult]) -> tuple[ModeCurve, ...]:
+def critical_by_character(sweep: SweepResult, group: str) -> CriticalInflow | None:
+    """The first instability of the sweep whose mode participates most in ``group`` there (the paper's "wing chord
+    mode flutter" read as the mode with chord character at its boundary, whatever name it carries from low inflow);
+    None if no unstable mode has that character."""
+    entries = [c for c in sweep.critical if c.unstable and c.dominant_group == group]
+    if not entries:
+        return None
+    return min(entries, key=lambda c: -math.inf if c.unstable_from_start else c.inflow_ratio)
+
+
+def _curves(points: list[NamedPoint]) -> tuple[ModeCurve, ...]:
     labels: list[str] = []
     for point in points:
         for mode in point.modes:
@@ -250,7 +407,7 @@ def _curves(points: list[StabilityResult]) -> tuple[ModeCurve, ...]:
     curves = []
     count = len(points)
     for label in labels:
-        values = np.full((5, count), np.nan)
+        values = np.full((4, count), np.nan)
         real = np.zeros(count, dtype=bool)
         name = label
         for k, point in enumerate(points):
@@ -262,24 +419,23 @@ def _curves(points: list[StabilityResult]) -> tuple[ModeCurve, ...]:
                         mode.real_part_per_rev,
                         mode.damping_ratio,
                         np.nan if mode.split_real_part_per_rev is None else mode.split_real_part_per_rev,
-                        0.0,
                     )
                     real[k] = mode.real_multiplier
         curves.append(ModeCurve(label, name, values[0], values[1], values[2], real, values[3]))
     return tuple(curves)
 
 
-def _refine(model, label: str, before: StabilityResult, after: StabilityResult, analysis) -> tuple[float, bool, str]:
+def _refine(source: PointSource, label: str, before: NamedPoint, after: NamedPoint) -> tuple[float, bool, str]:
     """(critical inflow ratio, refined, why not): Brent's method on Re(s)/Omega of ``label`` between the bracketing
-    points; the grid point ``after`` where the mode is not found inside the bracket or the bracket holds no sign
-    change of one mode (its identity changed)."""
+    points, each trial point named by continuity from ``before``; the grid point ``after`` where the mode is not found
+    inside the bracket or the bracket holds no sign change of one mode."""
     def real_part(ratio: float) -> float:
         if ratio == before.inflow_ratio:
             return before.mode(label).real_part_per_rev
         if ratio == after.inflow_ratio:
             return after.mode(label).real_part_per_rev
-        result = analysis(model, ratio, initial_collective=before.trim.collective, previous=before)
-        return result.mode(label).real_part_per_rev
+        named = continue_with_subdivision(before, source.point(ratio), source)
+        return named.mode(label).real_part_per_rev
 
     try:
         return float(brentq(real_part, before.inflow_ratio, after.inflow_ratio, xtol=CRITICAL_TOLERANCE)), True, ""

@@ -298,7 +298,7 @@ def uncondensed_label_groups(model, groups: tuple[LabelGroup, ...], element_coun
     size = n + NODE_DOFS * (element_count - 1)
     wing_dofs = wing_dof_indices(n, element_count)
     full = finite_element_wing_matrices(model, element_count)
-    _, modes = eigh(full.structural_stiffness, full.lumped_mass)
+    eigenvalues, modes = eigh(full.structural_stiffness, full.lumped_mass)
     energy = np.abs(modes) ** 2 * np.diag(full.lumped_mass)[:, None]  # (wing dof, mode)
     fractions = energy / energy.sum(axis=0)
     rows, columns = linear_sum_assignment(-fractions[:NODE_DOFS])  # tip dof -> mode
@@ -311,7 +311,8 @@ def uncondensed_label_groups(model, groups: tuple[LabelGroup, ...], element_coun
         weight = np.zeros((size, size))
         vector = projection[:, mode_index]
         weight[wing_dofs[:, None], wing_dofs[None, :]] = omega**2 * np.outer(vector, vector)
-        wing_groups[label] = LabelGroup(label, LABEL_NAMES[label], weight)
+        wing_groups[label] = LabelGroup(label, LABEL_NAMES[label], weight,
+                                        float(np.sqrt(max(eigenvalues[mode_index], 0.0))))
     result = []
     for group in groups:
         if group.label in wing_groups:
@@ -319,7 +320,7 @@ def uncondensed_label_groups(model, groups: tuple[LabelGroup, ...], element_coun
         else:
             weight = np.zeros((size, size))
             weight[:n, :n] = group.weight
-            result.append(LabelGroup(group.label, group.name, weight))
+            result.append(LabelGroup(group.label, group.name, weight, group.expected_frequency))
     higher = np.setdiff1d(np.arange(modes.shape[1]), columns)
     if len(higher):
         # the 6 (N - 1) wing modes the condensed wing does not have: their energy counts, so that a Floquet mode made

@@ -90,10 +90,11 @@ class SweepComparison:
 
 
 def available_labels(model) -> tuple[str, ...]:
-    """Mode labels a model's sweep can have: its named label groups, the neutral rotor azimuth mode and ``other``
-    (the least-damped mode without a label, ``sim.stability``). A sweep need not find every one of them."""
+    """Mode labels a model's sweep can have: its named label groups and the neutral rotor azimuth mode; a model with
+    more modes than groups names the others after a group, numbered from 2 (``eta1_2``: ``sim.mode_naming``), which
+    ``check_labels`` accepts too. A sweep need not find every one of them."""
     named = tuple(g.label for g in label_groups(model) if g.label in LABEL_NAMES)
-    return named + tuple(label for label in ("rotor_azimuth", "other") if label in LABEL_NAMES and label not in named)
+    return named + tuple(label for label in ("rotor_azimuth",) if label not in named)
 
 
 def parse_labels(text: str) -> tuple[str, ...]:
@@ -109,7 +110,11 @@ def parse_labels(text: str) -> tuple[str, ...]:
 
 def check_labels(labels: Sequence[str], available: Sequence[str], where: str) -> None:
     """Every label must be available in ``where`` (a model or a sweep file, named in the message)."""
-    unknown = [label for label in labels if label not in available]
+    def known(label: str) -> bool:
+        base, _, number = label.rpartition("_")
+        return label in available or (base in available and number.isdigit() and int(number) >= 2)
+
+    unknown = [label for label in labels if not known(label)]
     if unknown:
         raise SweepComparisonError(
             f"mode label{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} not in {where}; "
@@ -263,6 +268,7 @@ def sweep_from_json(text: str, source: str = "sweep.json") -> SweepResult:
             bool(problem.field(entry, "real_multiplier", bool, where)),
             bool(problem.field(entry, "refined", bool, where)),
             bool(problem.field(entry, "unstable_from_start", bool, where)),
+            entry.get("dominant_group") if isinstance(entry.get("dominant_group"), str) else None,
         ))
     caveats = []
     for k, entry in enumerate(problem.field(document, "caveats", list)):

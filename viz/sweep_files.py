@@ -57,6 +57,7 @@ def sweep_to_json(result: SweepResult, config_toml: str) -> str:
                 "refined": c.refined,
                 "unstable_from_start": c.unstable_from_start,
                 "kind": c.kind,
+                "dominant_group": c.dominant_group,
             }
             for c in result.critical
         ],

@@ -98,22 +98,3 @@ def plot_damping(result: SweepResult, *, labels=MAIN_LABELS, title: str | None =
     axes.grid(alpha=0.3)
     axes.legend(loc="lower left", ncols=3, fontsize=9)
     return figure
-
-
-def plot_study(study, *, title: str | None = None):
-    """Critical inflow ratio of each mode against the studied parameter (the paper's Figs. 7-10, 13, 14)."""
-    figure, axes = plt.subplots(figsize=(7.0, 5.0), constrained_layout=True)
-    for j, label in enumerate(study.labels):
-        values = study.critical_inflow_ratio[:, j]
-        if np.any(np.isfinite(values)):
-            axes.plot(study.values, values, "o-", color=_COLOURS.get(label), label=PAPER_SYMBOLS.get(label, label))
-    axes.set_xlabel(study.parameter)
-    axes.set_ylabel(r"critical inflow ratio $V_f/\Omega R$")
-    axes.set_title(title or f"Effect of {study.parameter} ({study.model}-blade analysis)")
-    axes.grid(alpha=0.3)
-    if axes.get_lines():
-        axes.legend()
-    else:
-        axes.text(0.5, 0.5, "every mode stable over the inflow range at every value", transform=axes.transAxes,
-                  ha="center", va="center")
-    return figure

@@ -18,7 +18,7 @@ from sim.config import load_config
 from sim.errors import ModeNotFoundError
 from sim.models import build_model
 from sim.stability import analyze_stability
-from sim.sweep import floquet_sweep
+from sim.sweep import AnalysisSettings, floquet_sweep
 from sim.trim import trim_windmill
 from viz.sweep_comparison import sweep_from_json
 from viz.sweep_files import sweep_to_json
@@ -71,22 +71,33 @@ def test_the_deflected_mode_fixed_point_stopping_at_its_pass_limit_is_flagged(mo
 
 
 def test_a_refinement_that_falls_back_to_the_grid_is_flagged(rigid):
-    """Inside the bracket of the torsion divergence the mode is made to vanish: the critical value is the grid point,
-    marked not refined, with a NOT_REFINED caveat (before, the grid value came back as if refined)."""
-    grid = (1.2, 1.3)
+    """Inside the bracket of the torsion divergence the analysis finds no mode t: the refinement returns the grid
+    point, not refined, with the reason; the sweep marks the critical value not refined and carries a NOT_REFINED
+    caveat (before, the grid value came back as if refined)."""
+    import sim.sweep
 
-    def analysis(model, ratio, **keywords):
-        result = analyze_stability(model, ratio, **keywords)
-        if ratio in grid or ratio < 1.2:
-            return result
+    sweep = floquet_sweep(rigid, [1.25, 1.26, 1.27], refine_critical=False)
+    before, after = sweep.points[1], sweep.points[2]
+    assert before.mode("t").real_part_per_rev <= 0.0 < after.mode("t").real_part_per_rev
+
+    def lost(ratio):
         raise ModeNotFoundError(f"no mode labelled 't' at inflow ratio {ratio}")
 
-    sweep = floquet_sweep(rigid, grid, analysis=analysis)
-    torsion = sweep.critical_entry("t")
-    assert torsion.inflow_ratio == 1.3 and not torsion.refined
-    assert (CaveatKind.NOT_REFINED, "critical inflow ratio of t") in _kinds(sweep.caveats)
-    refined = floquet_sweep(rigid, grid).critical_entry("t")
-    assert refined.refined and refined.inflow_ratio == pytest.approx(1.26, abs=0.005)
+    source = sim.sweep.PointSource(rigid, AnalysisSettings(), task=lost)
+    value, refined, reason = sim.sweep._refine(source, "t", before, after)
+    assert value == 1.27 and not refined and "no mode labelled 't'" in reason
+    refined_sweep = floquet_sweep(rigid, [1.25, 1.26, 1.27])
+    assert refined_sweep.critical_entry("t").refined
+    assert refined_sweep.critical_entry("t").inflow_ratio == pytest.approx(1.26, abs=0.005)
+    original = sim.sweep._refine
+    try:
+        sim.sweep._refine = lambda source, label, before, after: (after.inflow_ratio, False, "bracket lost")
+        flagged = floquet_sweep(rigid, [1.25, 1.26, 1.27])
+    finally:
+        sim.sweep._refine = original
+    torsion = flagged.critical_entry("t")
+    assert torsion.inflow_ratio == 1.27 and not torsion.refined
+    assert (CaveatKind.NOT_REFINED, "critical inflow ratio of t") in _kinds(flagged.caveats)
 
 
 def test_sweep_json_lists_the_caveats_and_reads_them_back(rigid):

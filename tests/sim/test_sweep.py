@@ -6,8 +6,7 @@ import pytest
 from sim.config import load_config
 from sim.errors import WhirlflutterError
 from sim.models import build_model
-from sim.stability import analyze_stability
-from sim.sweep import floquet_sweep, parse_inflow_range
+from sim.sweep import AnalysisSettings, PointTask, floquet_sweep, parse_inflow_range
 
 
 def test_inflow_range_includes_the_stop_value():
@@ -26,13 +25,15 @@ def test_interrupted_sweep_returns_the_points_computed():
     model = build_model(load_config().parameters, "rigid")
     calls = {"count": 0}
 
-    def analysis(model, ratio, **kwargs):  # the continuation from low inflow up to 0.5 is not counted
+    task = PointTask(model, AnalysisSettings())
+
+    def counted(ratio):  # the continuation from low inflow up to 0.5 is not counted
         calls["count"] += ratio >= 0.5
         if calls["count"] > 3:
             raise KeyboardInterrupt
-        return analyze_stability(model, ratio, **kwargs)
+        return task(ratio)
 
-    result = floquet_sweep(model, [0.5, 0.6, 0.7, 0.8, 0.9], analysis=analysis)
+    result = floquet_sweep(model, [0.5, 0.6, 0.7, 0.8, 0.9], point_task=counted)
     assert not result.complete
     assert np.array_equal(result.inflow_ratio, [0.5, 0.6, 0.7])
     full = floquet_sweep(model, [0.5, 0.6, 0.7])

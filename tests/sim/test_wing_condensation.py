@@ -284,8 +284,7 @@ def _critical(model, label, low, high, element_count, xtol=1e-6):
     before = analyze_stability(model, low, wing_element_count=element_count)
 
     def real_part(ratio):
-        result = analyze_stability(model, ratio, initial_collective=before.trim.collective, previous=before,
-                                   wing_element_count=element_count)
+        result = analyze_stability(model, ratio, previous=before, wing_element_count=element_count)
         return result.mode(label).real_part_per_rev
 
     return brentq(real_part, low, high, xtol=xtol)

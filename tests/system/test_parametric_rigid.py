@@ -17,24 +17,25 @@ from sim.parametric import parametric_study
 def study():
     grid = np.round(np.arange(0.7, 1.601, 0.05), 10)
     return parametric_study(load_config().merged_toml, "wing.torsion_stiffness_factor", [0.6, 0.8, 1.0], grid,
-                            model_name="rigid")
+                            model_names=("rigid",)).model("rigid")
 
 
 def test_torsion_critical_inflow_ratio_falls_as_the_wing_softens_in_torsion(study):
-    torsion = study.critical("t")
+    torsion = study.curve("t").critical_inflow_ratio
     assert np.all(np.isfinite(torsion))
     assert torsion[0] < torsion[1] < torsion[2]
     assert torsion[0] < 0.9 * torsion[2]  # "a significant reduction"
 
 
 def test_the_study_reproduces_the_baseline_at_factor_one(study):
-    assert study.critical("t")[2] == pytest.approx(1.26, abs=0.005)
-    assert study.critical("c")[2] == pytest.approx(1.18, abs=0.005)
+    assert study.curve("t").critical_inflow_ratio[2] == pytest.approx(1.26, abs=0.005)
+    assert study.curve("c").critical_inflow_ratio[2] == pytest.approx(1.18, abs=0.005)
 
 
 def _chord(parameter, values):
     grid = np.round(np.arange(0.7, 1.701, 0.05), 10)
-    return parametric_study(load_config().merged_toml, parameter, values, grid, model_name="rigid").critical("c")
+    study = parametric_study(load_config().merged_toml, parameter, values, grid, model_names=("rigid",))
+    return study.model("rigid").curve("c").critical_inflow_ratio
 
 
 def test_chord_mode_is_more_stable_with_a_softer_wing_in_chord():

@@ -116,13 +116,14 @@ def test_study_values_may_be_zero_or_negative_and_dimensional_keys_take_units(tm
     import json
 
     precone = json.loads((tmp_path / "precone" / "study.json").read_text())
-    assert [row["value"] for row in precone["critical_inflow_ratio"]] == [-1.0, 0.0]
+    assert precone["values"] == [-1.0, 0.0]
     code, _, stderr = _main(capsys, "study", "--parameter", "pylon.mast_height", "--values", "4.28", "--unit", "ft",
                             "--inflow", "1.2:1.3:0.05", "--out", tmp_path / "mast")
     assert code == 0, stderr
     mast = json.loads((tmp_path / "mast" / "study.json").read_text())
     assert mast["unit"] == "ft"
-    assert mast["critical_inflow_ratio"][0]["t"] == precone["critical_inflow_ratio"][1]["t"]
+    assert (mast["models"]["rigid"]["critical_inflow_ratio"]["t"][0]
+            == precone["models"]["rigid"]["critical_inflow_ratio"]["t"][1])
 
 
 def test_view_without_a_display_says_what_to_do(tmp_path, capsys, monkeypatch):

@@ -144,7 +144,7 @@ def test_an_interrupted_study_keeps_the_values_done(tmp_path):
     returned, out, err = _stop_after_progress(process, "study: 1/5", signal.SIGINT)
     assert returned == 130, err
     document = json.loads((tmp_path / "run" / "study.json").read_text())
-    assert document["complete"] is False and 1 <= len(document["critical_inflow_ratio"]) < 5
+    assert document["complete"] is False and 1 <= len(document["values"]) < 5
 
 
 def test_an_interrupted_crosscheck_keeps_the_rows_done(tmp_path):

@@ -193,7 +193,7 @@ def test_an_interrupted_sweep_keeps_the_computed_sweep_files_and_writes_no_compa
                                                                                         monkeypatch):
     finished = synthetic_sweep("rigid", np.array([1.1, 1.2, 1.3]), RIGID)
 
-    def sweep(model, ratios, *, progress):
+    def sweep(model, ratios, *, progress, executor, cache):
         if model.name == "elastic":
             raise KeyboardInterrupt
         return finished
@@ -263,14 +263,14 @@ def test_an_out_that_is_a_file_and_two_sweeps_of_one_model_are_handled(synthetic
 
 
 def test_a_label_the_model_has_but_the_sweep_never_found_is_shown_as_missing_not_an_error():
-    """With --models the labels are checked against the model before computing ('other' exists only where a mode was
+    """With --models the labels are checked against the model before computing ('beta1_2' exists only where a mode was
     left without a label); a label absent from the computed sweep has a NaN curve and no critical value."""
     from viz.sweep_comparison import SweepComparisonError, comparison_table
 
     sweep = synthetic_sweep("rigid", np.array([1.1, 1.2, 1.3]), RIGID)
-    with pytest.raises(SweepComparisonError, match="other not in the rigid sweep"):
-        compare_sweeps([sweep], ("c", "other"))
-    comparison = compare_sweeps([sweep], ("c", "other"), allow_missing=True)
-    assert comparison.row("other").entries == (None,) and comparison.row("c").values == (1.18,)
-    assert np.all(np.isnan(comparison.curve("rigid", "other").real_part_per_rev))
-    assert next(line for line in comparison_table(comparison) if line.startswith("other")).split()[-1] == "n/a"
+    with pytest.raises(SweepComparisonError, match="beta1_2 not in the rigid sweep"):
+        compare_sweeps([sweep], ("c", "beta1_2"))
+    comparison = compare_sweeps([sweep], ("c", "beta1_2"), allow_missing=True)
+    assert comparison.row("beta1_2").entries == (None,) and comparison.row("c").values == (1.18,)
+    assert np.all(np.isnan(comparison.curve("rigid", "beta1_2").real_part_per_rev))
+    assert next(line for line in comparison_table(comparison) if line.startswith("beta1_2")).split()[-1] == "n/a"

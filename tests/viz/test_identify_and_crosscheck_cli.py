@@ -62,8 +62,11 @@ def test_study_writes_the_critical_inflow_ratios_per_value(tmp_path):
                  "0.8:1.6:0.1", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
     document = json.loads((tmp_path / "study.json").read_text())
-    baseline = next(r for r in document["critical_inflow_ratio"] if r["value"] == 1.0)
-    assert abs(baseline["t"] - 1.26) < 0.005 and abs(baseline["c"] - 1.18) < 0.005
+    index = document["values"].index(1.0)
+    rigid = document["models"]["rigid"]
+    assert abs(rigid["critical_inflow_ratio"]["t"][index] - 1.26) < 0.005
+    assert abs(rigid["critical_inflow_ratio"]["c"][index] - 1.18) < 0.005
+    assert rigid["kind"]["t"][index] == "divergence" and rigid["kind"]["c"][index] == "flutter"
     assert (tmp_path / "study.png").is_file()
     bad = _whirl("study", "--parameter", "wing.gj", "--values", "1", "--out", str(tmp_path / "bad"))
     assert bad.returncode == 2 and "wing.gj" in bad.stderr and not (tmp_path / "bad").exists()

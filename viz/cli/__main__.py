@@ -4,4 +4,5 @@ import sys
 
 from viz.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":  # worker processes (spawned) import this module again without running the command
+    sys.exit(main())

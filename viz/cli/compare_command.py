@@ -11,6 +11,7 @@ from sim.errors import WhirlflutterError
 from sim.models import MODEL_NAMES, build_model
 from sim.sweep import floquet_sweep, parse_inflow_range
 from viz.cli.console import EXIT_INTERRUPTED, note, progress_printer, report_caveats
+from viz.cli.execution_options import add_execution_arguments, check_execution_arguments, executor, point_cache
 from viz.cli.outputs import OutputFiles
 
 ELASTIC_NOTE = (
@@ -28,6 +29,7 @@ def add_parser(commands) -> None:
     compare.add_argument("--labels", help="comma-separated mode labels (default c,b,t,zeta1)")
     compare.add_argument("--out", default="whirl-out", help="output directory")
     compare.add_argument("--force", action="store_true", help="overwrite existing files")
+    add_execution_arguments(compare)
     compare.set_defaults(handler=run)
 
 
@@ -76,12 +78,14 @@ def run(arguments) -> int:
         targets.update({f"sweep:{name}": out / name / "sweep.json" for name in models})
         if "elastic" in models:
             note(ELASTIC_NOTE)
-        with OutputFiles(targets, force=arguments.force) as outputs:
+        check_execution_arguments(arguments)
+        with OutputFiles(targets, force=arguments.force) as outputs, executor(arguments) as pool:
             sweeps, interrupted = [], False
             for name in models:
                 begin = time.perf_counter()
                 try:
-                    result = floquet_sweep(built[name], ratios, progress=progress_printer(f"{name} sweep", "lambda"))
+                    result = floquet_sweep(built[name], ratios, progress=progress_printer(f"{name} sweep", "lambda"),
+                                           executor=pool, cache=point_cache(arguments))
                 except KeyboardInterrupt:  # not one point computed
                     interrupted = True
                     break

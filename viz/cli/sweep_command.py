@@ -9,6 +9,7 @@ from sim.config import load_config
 from sim.models import MODEL_NAMES, build_model
 from sim.sweep import SweepResult, floquet_sweep, parse_inflow_range
 from viz.cli.console import EXIT_INTERRUPTED, progress_printer, report_caveats
+from viz.cli.execution_options import add_execution_arguments, check_execution_arguments, executor, point_cache
 from viz.cli.outputs import OutputFiles
 
 
@@ -19,6 +20,7 @@ def add_parser(commands) -> None:
     sweep.add_argument("--inflow", default="0.05:1.6:0.01", help="start:stop:step (stop included) or a,b,c")
     sweep.add_argument("--out", default="whirl-out", help="output directory")
     sweep.add_argument("--force", action="store_true", help="overwrite existing files")
+    add_execution_arguments(sweep)
     sweep.set_defaults(handler=run)
 
 
@@ -37,6 +39,8 @@ def critical_table(result: SweepResult) -> list[str]:
         else:
             value = f"{entry.inflow_ratio:.4f}" + ("" if entry.refined else " (grid)")
             kind = entry.describe()
+        if entry.unstable and entry.dominant_group not in (None, entry.label, entry.label.rpartition("_")[0]):
+            kind += f"; there mostly {entry.dominant_group}"
         lines.append(f"{entry.label:<14}{curve.name:<30}{value:>22}  {kind}")
     return lines
 
@@ -49,11 +53,13 @@ def run(arguments) -> int:
     loaded = load_config(arguments.config)
     ratios = parse_inflow_range(arguments.inflow, option="--inflow")
     model = build_model(loaded.parameters, arguments.model)
+    check_execution_arguments(arguments)
     out = Path(arguments.out)
     with OutputFiles({"json": out / "sweep.json", "csv": out / "sweep.csv", "frequency": out / "frequency.png",
-                      "damping": out / "damping.png"}, force=arguments.force) as outputs:
+                      "damping": out / "damping.png"}, force=arguments.force) as outputs, executor(arguments) as pool:
         start = time.perf_counter()
-        result = floquet_sweep(model, ratios, progress=progress_printer(f"{model.name} sweep", "lambda"))
+        result = floquet_sweep(model, ratios, progress=progress_printer(f"{model.name} sweep", "lambda"),
+                               executor=pool, cache=point_cache(arguments))
         elapsed = time.perf_counter() - start
         outputs.stage_text("json", sweep_to_json(result, loaded.merged_toml))
         outputs.stage_text("csv", sweep_to_csv(result))
