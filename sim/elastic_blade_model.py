@@ -120,6 +120,7 @@ from sim.system_parts import (
     rigid_body_rotation_forces,
     section_aerodynamics,
     wing_line,
+    wing_planform,
     wing_parts,
     wing_tip_motion,
 )
@@ -1242,7 +1243,9 @@ class ElasticBladeModel:
         blades = self._positions(kin, radius, sampled["lag"] @ self._basis.shapes, sampled["flap"] @ self._basis.shapes)[0]
         hub = kin.motion.hub[0]
         wing = wing_line(self.parameters, q, self._shared.layout_indices, wing_points)
-        return SceneGeometry(wing, np.stack([q[:, 0:3], hub], axis=1), hub, kin.rotating[0, :, 0], blades)
+        leading, trailing = wing_planform(self.parameters, q, self._shared.layout_indices, wing_points)
+        return SceneGeometry(wing, leading, trailing, np.stack([q[:, 0:3], hub], axis=1), hub, kin.rotating[0, :, 0],
+                             blades)
 
     def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
         """Elastic tip deflections per blade in the blade frame: flap w and lag v [m], elastic torsion phi [rad]

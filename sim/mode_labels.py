@@ -105,6 +105,19 @@ def label_groups(model) -> tuple[LabelGroup, ...]:
     return tuple(groups)
 
 
+def dominant_coordinate(model, label: str) -> int:
+    """Index of the coordinate that shows the mode ``label`` best, the channel its damping is measured on: a wing
+    mode's naming tip coordinate (b: z_h, c: x_h, t: alpha_h ...), otherwise the coordinate of largest weight in
+    the label's group (beta1: teeter, beta0: coning, zeta1: a lag ...)."""
+    for dof, wing_label in _WING_DOF_LABEL.items():
+        if wing_label == label:
+            return model.layout.index(dof)
+    for group in label_groups(model):
+        if group.label == label:
+            return int(np.argmax(np.abs(np.diag(group.weight))))
+    raise KeyError(f"no label group {label!r}; labels: {', '.join(g.label for g in label_groups(model))}")
+
+
 def participation(groups: tuple[LabelGroup, ...], displacement_samples: np.ndarray) -> np.ndarray:
     """Participation fractions (modes, groups) of periodic eigenvectors sampled as (M, n, modes)."""
     weights = np.stack([g.weight for g in groups])  # (g, n, n)

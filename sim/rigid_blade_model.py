@@ -37,6 +37,7 @@ from sim.system_parts import (
     rigid_body_rotation_forces,
     section_aerodynamics,
     wing_line,
+    wing_planform,
     wing_parts,
     wing_tip_motion,
 )
@@ -404,13 +405,14 @@ class RigidBladeModel:
         return energy[0] if np.ndim(displacement) == 1 else energy
 
     def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
-        """Blade flap and lag angles [rad] per blade (rows of ``displacement`` (T, n)); rigid blades have no torsion."""
+        """Blade flap and lag angles [rad] per blade (``blade_<m>/flap_angle``, ``blade_<m>/lag_angle``; rows of
+        ``displacement`` (T, n)); rigid blades have no torsion and no tip deflection of their own."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
         flap = q @ self._shared.flap_map.T + self.parameters.rotor.precone
         signals = []
         for m in range(self.blade_count):
-            signals.append((f"blade_{m + 1}/tip_flap", "rad", flap[:, m]))
-            signals.append((f"blade_{m + 1}/tip_lag", "rad", q[:, self.layout.index(f"lag_{m + 1}")]))
+            signals.append((f"blade_{m + 1}/flap_angle", "rad", flap[:, m]))
+            signals.append((f"blade_{m + 1}/lag_angle", "rad", q[:, self.layout.index(f"lag_{m + 1}")]))
         return tuple(signals)
 
     def scene(self, time, displacement, *, wing_points: int = 11) -> "SceneGeometry":
@@ -420,12 +422,13 @@ class RigidBladeModel:
         zeros = np.zeros_like(q)
         kin = self._kinematics(t, q, zeros, zeros)
         wing = wing_line(self.parameters, q, self._shared.layout_indices, wing_points)
+        leading, trailing = wing_planform(self.parameters, q, self._shared.layout_indices, wing_points)
         hub = kin.hub[0]
         pylon = np.stack([q[:, 0:3], hub], axis=1)
         radius = self.parameters.rotor.radius - self.parameters.rigid_blade.hinge_offset
         span = np.array([0.0, radius])
         blades = kin.hinge[0][:, :, None, :] + span[None, None, :, None] * kin.axis[0][:, :, None, :]
-        return SceneGeometry(wing, pylon, hub, kin.hub_rotation[0], blades)
+        return SceneGeometry(wing, leading, trailing, pylon, hub, kin.hub_rotation[0], blades)
 
     # ---------------------------------------------------------------------------------------- rotor loads
     def rotor_loads(self, time, displacement, velocity, acceleration) -> "RotorLoads":
@@ -443,10 +446,13 @@ class RigidBladeModel:
 
 @dataclass(frozen=True, eq=False)
 class SceneGeometry:
-    """Deformed geometry per sample [m]: wing elastic axis (T, k, 3) root to tip, pylon line (T, 2, 3) tip to hub,
-    hub (T, 3), rotating hub frame (T, 3, 3) (columns: hub axes in inertial components), blades (T, N_b, k_b, 3)."""
+    """Deformed geometry per sample [m]: wing elastic axis (T, k, 3) root to tip, the wing's leading and trailing
+    edges at the same stations (T, k, 3), pylon line (T, 2, 3) tip to hub, hub (T, 3), rotating hub frame (T, 3, 3)
+    (columns: hub axes in inertial components, the third along the shaft), blades (T, N_b, k_b, 3)."""
 
     wing_line: np.ndarray
+    wing_leading_edge: np.ndarray
+    wing_trailing_edge: np.ndarray
     pylon_line: np.ndarray
     hub: np.ndarray
     hub_frame: np.ndarray

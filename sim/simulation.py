@@ -27,6 +27,7 @@ from sim.explicit_runge_kutta import ClassicalRungeKutta4
 from sim.generalized_alpha import GeneralizedAlpha
 from sim.linearization import model_scales
 from sim.rigid_blade_model import OperatingPoint
+from sim.simulation_blocks import DEFAULT_BLOCK_SAMPLES, BlockStream, SimulationBlock
 from sim.time_integration import StopReason, TimeHistory, WorkCounters, march
 from sim.trim import TrimResult, trim_windmill
 
@@ -71,10 +72,24 @@ class InitialState:
 
 @dataclass(frozen=True)
 class InflowRamp:
-    """Inflow ratio rising linearly from ``start`` to ``stop`` over the run (the flutter-onset case)."""
+    """Inflow ratio rising linearly from ``start`` to ``stop`` (the flutter-onset case), over the whole run or, with
+    ``ramp_revolutions``, over that many revolutions and then held at ``stop`` for the rest of the run (a dwell past
+    the flutter boundary, so that the unstable mode has time to grow at one condition)."""
 
     start: float
     stop: float
+    ramp_revolutions: float | None = None
+
+    def ramp_duration(self, run_duration: float, period: float) -> float:
+        """Seconds the inflow ratio takes from ``start`` to ``stop`` in a run of ``run_duration`` seconds."""
+        if self.ramp_revolutions is None:
+            return run_duration
+        return min(self.ramp_revolutions * period, run_duration)
+
+    def inflow_ratio(self, time, ramp_duration: float):
+        """lambda(t) [-] at ``time`` [s] (scalar or array): linear from ``start`` to ``stop``, then constant."""
+        fraction = np.clip(np.asarray(time, dtype=float) / ramp_duration, 0.0, 1.0)
+        return self.start + (self.stop - self.start) * fraction
 
 
 @dataclass(frozen=True)
@@ -301,11 +316,14 @@ def simulate(
     config_toml: str = "",
     progress: Callable[[int, int], None] | None = None,
     critical_inflow_ratios: dict[str, float] | None = None,
+    on_block: Callable[[SimulationBlock], None] | None = None,
+    block_samples: int = DEFAULT_BLOCK_SAMPLES,
 ) -> SimulationResult:
     """March ``model`` from its windmill trim at ``inflow_ratio`` with one ``perturbation``.
 
     ``critical_inflow_ratios`` (label -> Floquet critical inflow ratio, e.g. from a sweep) lets a ramp log the
-    moment the tracked mode's damping crosses zero.
+    moment the tracked mode's damping crosses zero. ``on_block`` receives the run while it marches, in blocks of
+    ``block_samples`` samples with their events (``sim.simulation_blocks``): streaming writers use it.
     """
     omega = model.parameters.rotor.rotational_speed
     period = 2.0 * math.pi / omega
@@ -326,13 +344,20 @@ def simulate(
     if isinstance(perturbation, InflowRamp):
         if not (perturbation.start > 0 and perturbation.stop > perturbation.start):
             raise SimulationError(f"inflow ramp {perturbation.start}:{perturbation.stop} must rise from a positive start")
-        schedule = _ramp_schedule(model, perturbation, duration, trim)
+        if perturbation.ramp_revolutions is not None and not perturbation.ramp_revolutions > 0:
+            raise SimulationError(f"inflow ramp over {perturbation.ramp_revolutions} revolutions: give a positive "
+                                  "number of revolutions (or none to ramp over the whole run)")
+        ramp_duration = perturbation.ramp_duration(duration, period)
+        schedule = _ramp_schedule(model, perturbation, ramp_duration, trim)
+        held = duration - ramp_duration
         events.append(SimulationEvent(0.0, EventType.INFO,
                                       f"inflow ramp {perturbation.start:.4g} -> {perturbation.stop:.4g} over "
-                                      f"{settings.revolutions:g} revolutions, collective on the windmill trim schedule"))
+                                      f"{ramp_duration / period:g} revolutions"
+                                      + (f", then held for {held / period:g} revolutions" if held > 0 else "")
+                                      + ", collective on the windmill trim schedule"))
         for label, ratio in sorted((critical_inflow_ratios or {}).items(), key=lambda item: item[1]):
             if perturbation.start < ratio < perturbation.stop:
-                crossing = duration * (ratio - perturbation.start) / (perturbation.stop - perturbation.start)
+                crossing = ramp_duration * (ratio - perturbation.start) / (perturbation.stop - perturbation.start)
                 events.append(SimulationEvent(crossing, EventType.DAMPING_ZERO_CROSSING,
                                               f"Floquet damping of mode {label} crosses zero at inflow ratio {ratio:.4f}"))
         # a small initial disturbance of the wing tip (1 mm fore-aft and vertical, 1 mrad pitch and yaw) seeds every
@@ -395,6 +420,12 @@ def simulate(
         solver = ClassicalRungeKutta4()
     else:
         solver = GeneralizedAlpha(spectral_radius_at_infinity=settings.spectral_radius_at_infinity)
+
+    def condition(time: float) -> tuple[float, float, float]:
+        point = system.model_at(time).operating_point
+        return point.inflow_ratio, point.collective, forcing(time)
+
+    stream = None if on_block is None else BlockStream(on_block, block_samples, trim, events, condition)
     history: TimeHistory = march(
         system,
         initial_time=0.0,
@@ -406,15 +437,23 @@ def simulate(
         stop_condition=stop_condition,
         progress=progress,
         record_every=settings.record_every,
+        sample_observer=None if stream is None else stream.add,
     )
     last = float(history.time[-1])
+    final_events = []
     if history.stop_reason is StopReason.STOP_CONDITION:
-        events.append(SimulationEvent(last, EventType.AMPLITUDE_LIMIT, history.stop_message))
+        final_events.append(SimulationEvent(last, EventType.AMPLITUDE_LIMIT, history.stop_message))
     elif history.stop_reason is StopReason.INTERRUPTED:
-        events.append(SimulationEvent(last, EventType.INTERRUPTED, history.stop_message))
+        final_events.append(SimulationEvent(last, EventType.INTERRUPTED, history.stop_message))
     elif history.stop_reason is not StopReason.COMPLETED:
-        events.append(SimulationEvent(last, EventType.INFO, f"stopped: {history.stop_message}"))
+        final_events.append(SimulationEvent(last, EventType.INFO, f"stopped: {history.stop_message}"))
     events = [e for e in events if e.time <= last + 1e-12]
+    if stream is not None:
+        # a sample recorded just before an interruption reached the history but not the stream: hand it over too
+        for k in range(stream.samples_added, len(history.time)):
+            stream.add(history.time[k], history.displacement[k], history.velocity[k], history.acceleration[k])
+        stream.finish(final_events)
+    events.extend(final_events)
     points = [system.model_at(float(t)).operating_point for t in history.time]
     return SimulationResult(
         model_name=model.name,
@@ -461,8 +500,9 @@ def _constant_schedule(trim: TrimResult):
     return lambda time: point
 
 
-def _ramp_schedule(model, ramp: InflowRamp, duration: float, start_trim: TrimResult):
-    """lambda(t) linear; collective and induced velocity interpolated from windmill trims along the ramp."""
+def _ramp_schedule(model, ramp: InflowRamp, ramp_duration: float, start_trim: TrimResult):
+    """lambda(t) linear over ``ramp_duration`` [s], then constant; collective and induced velocity interpolated from
+    windmill trims along the ramp."""
     knots = np.linspace(ramp.start, ramp.stop, 17)
     collectives, induced = [], []
     previous = start_trim
@@ -473,7 +513,7 @@ def _ramp_schedule(model, ramp: InflowRamp, duration: float, start_trim: TrimRes
     collectives, induced = np.array(collectives), np.array(induced)
 
     def schedule(time: float) -> OperatingPoint:
-        ratio = ramp.start + (ramp.stop - ramp.start) * min(max(time / duration, 0.0), 1.0)
+        ratio = float(ramp.inflow_ratio(time, ramp_duration))
         return OperatingPoint(ratio, float(np.interp(ratio, knots, collectives)), float(np.interp(ratio, knots, induced)))
 
     return schedule

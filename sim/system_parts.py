@@ -156,3 +156,23 @@ def wing_line(parameters: SystemParameters, q: np.ndarray, index: LayoutIndices,
     wing[..., 1] = (xi - 1.0) * length + xi * y_h[:, None]
     wing[..., 2] = n3 * z_h[:, None] - n4 * (q[:, index.phi_h])[:, None]  # w' = -phi_h
     return wing
+
+
+def wing_planform(parameters: SystemParameters, q: np.ndarray, index: LayoutIndices,
+                  wing_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """Leading and trailing edges (T, wing_points, 3) of the deformed wing at the stations of :func:`wing_line`.
+
+    The section at span fraction xi is pitched nose down by xi alpha_h (the linear torsion shape of the condensed
+    wing, ``sim.wing``) about the elastic axis, which lies a quarter chord plus the aerodynamic centre's offset aft
+    of the leading edge (the quarter chord is the aerodynamic centre of strip theory).
+    """
+    wing = parameters.wing
+    axis = wing_line(parameters, q, index, wing_points)
+    elastic_axis_from_leading_edge = 0.25 * wing.chord + wing.aerodynamic_centre_forward_of_elastic_axis
+    xi = np.linspace(0.0, 1.0, wing_points)
+    pitch = xi[None, :] * q[:, index.alpha_h][:, None]
+    forward = np.stack([-np.cos(pitch), np.zeros_like(pitch), -np.sin(pitch)], axis=-1)
+    leading = axis + elastic_axis_from_leading_edge * forward
+    trailing = axis - (wing.chord - elastic_axis_from_leading_edge) * forward
+    return leading, trailing
+

@@ -540,6 +540,7 @@ def march(
     stop_condition: Callable[[float, np.ndarray, np.ndarray], str | None] | None = None,
     progress: Callable[[int, int], None] | None = None,
     record_every: int = 1,
+    sample_observer: Callable[[float, np.ndarray, np.ndarray, np.ndarray], None] | None = None,
 ) -> TimeHistory:
     """March ``system`` from (t₀, q₀, q̇₀) by ``step_count`` fixed steps of ``step`` seconds with ``solver``.
 
@@ -556,6 +557,8 @@ def march(
     progress: called as ``progress(step_index, step_count)`` after every ⌈step_count / 100⌉-th step and after the
         last one.
     record_every: sample every this many steps (the initial state is always sample 0).
+    sample_observer: called as ``sample_observer(t, q, q̇, q̈)`` with every recorded sample as soon as it is
+        recorded (streaming writers); it must not modify its arguments.
 
     A KeyboardInterrupt during marching returns the history up to the last completed step with
     :attr:`StopReason.INTERRUPTED`. A step failure (Newton, non-finite state, singular matrix) returns the history so
@@ -597,6 +600,8 @@ def march(
     velocities[0] = velocity
     accelerations[0] = acceleration
     samples_written = 1
+    if sample_observer is not None:
+        sample_observer(time, displacement, velocity, acceleration)
     progress_interval = max(1, math.ceil(step_count / 100))
     stop_reason = StopReason.COMPLETED
     stop_message = f"completed {step_count} steps"
@@ -611,6 +616,8 @@ def march(
                 velocities[sample] = velocity
                 accelerations[sample] = acceleration
                 samples_written = sample + 1
+                if sample_observer is not None:
+                    sample_observer(time, displacement, velocity, acceleration)
             if stop_condition is not None:
                 message = stop_condition(time, displacement, velocity)
                 if message is not None:
