@@ -21,9 +21,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tests.viz.conftest import synthetic_recording_data  # noqa: E402
-from viz.mcap_recording import read_mcap, write_mcap  # noqa: E402
+from viz.mcap_reader import read_mcap  # noqa: E402
+from viz.mcap_recording import write_mcap  # noqa: E402
 from viz.recording_data import DEFAULT_SCENE_FRAMES_PER_REVOLUTION, RecordingData  # noqa: E402
-from viz.rerun_recording import read_rrd_signals, write_rrd  # noqa: E402
+from viz.rerun_reader import read_rrd_signals  # noqa: E402
+from viz.rerun_recording import write_rrd  # noqa: E402
 
 REVOLUTIONS = 200
 SAMPLES_PER_REVOLUTION = 64

@@ -48,7 +48,8 @@ def main() -> None:
                   initial_velocity=run.velocity[0], step=run.time[1] - run.time[0], step_count=len(run.time) - 1,
                   solver=GeneralizedAlpha(spectral_radius_at_infinity=0.9))
             linear.append(time.perf_counter() - start)
-            data = recording_data(run, deflection_scale=20.0, metadata=(("model", args.model),))
+            data = recording_data(run, deflection_scale=20.0, blade_deflection_scale=1.0,
+                                  metadata=(("model", args.model),), start_time_unix_nanoseconds=time.time_ns())
             with tempfile.TemporaryDirectory() as directory:
                 start = time.perf_counter()
                 write_rrd(data, Path(directory) / "run.rrd")

@@ -1,10 +1,22 @@
-"""The default Rerun layout of a flutter-onset recording.
+"""The default Rerun layout of a flutter-onset recording: the onset, the prediction and the measured damping on one
+screen.
 
-Left: the deformed geometry in 3-D above tabs with the event log, the run's config TOML and the scene note
-(frame convention, deflection scale). Right: a grid of time-series views, one per signal group of
-``viz.rerun_layout.signal_group`` (wing tip translations, wing tip rotations, rotor teeter, blade tip deflections,
-blade tip torsion, flight condition, other signals; empty groups are left out). The time panel is expanded on
-``sim_time``.
+Left: the deformed geometry in 3-D (nacelle, spinner, wing surface, blades, the hub's whirl orbit) above tabs with
+the event log (shown first: the predicted zero crossings, the amplitude limit), the run's config TOML and the scene
+note (frame convention, display factors). Right, three rows:
+
+1. the last ``FOLLOW_REVOLUTIONS`` revolutions before the time cursor of the wing tip translations, wing tip
+   rotations and rotor teeter (the views follow the cursor, so a growth fills its view instead of the last pixels
+   of a whole-run plot, and the y range fits what is shown);
+2. the whole run of the damping Re(s)/Omega (the Floquet prediction along the run's inflow ratio as lines, the
+   damping identified from the response as points, the predicted zero crossings as crosses on zero) beside the
+   growth ln(amplitude / amplitude limit) of the dominant coordinates;
+3. whole-run views of every signal group in tabs, beside the frequencies (Floquet and identified).
+
+A view is made only for data the recording has: no empty and no all-zero panels (the writer leaves out signals
+that are zero throughout, such as the excitation of an unforced run). Legends sit at the top left, away from the
+newest data at the right. The time panel is expanded on ``sim_time``; a ramp also has the timeline
+``inflow_ratio_x1e4``, which puts the inflow ratio on the x axis when selected.
 """
 
 from __future__ import annotations
@@ -14,22 +26,78 @@ import rerun.blueprint as rrb
 from viz import rerun_layout
 from viz.recording_data import RecordingHeader
 
+FOLLOW_REVOLUTIONS = 4.0
+"""The follow-the-cursor views show this many revolutions before the cursor."""
+FOLLOW_AHEAD_REVOLUTIONS = 0.05
+"""... and this little after it, so the newest sample is not on the frame."""
+FOLLOWED_GROUPS = (rerun_layout.WING_TIP_TRANSLATIONS, rerun_layout.WING_TIP_ROTATIONS, rerun_layout.ROTOR_FLAP)
+FOLLOW_INFLOW_STEPS = 100
+"""On the inflow-ratio timeline the follow views span 0.01 in lambda."""
+LEGEND = rrb.PlotLegend(rrb.Corner2D.LeftTop, visible=True)
+
+
+def _follow_ranges(header: RecordingHeader) -> list[rrb.VisibleTimeRange]:
+    period = header.seconds_per_revolution
+    ranges = [
+        rrb.VisibleTimeRange(
+            rerun_layout.SIM_TIME_TIMELINE,
+            start=rrb.TimeRangeBoundary.cursor_relative(seconds=-FOLLOW_REVOLUTIONS * period),
+            end=rrb.TimeRangeBoundary.cursor_relative(seconds=FOLLOW_AHEAD_REVOLUTIONS * period)),
+        rrb.VisibleTimeRange(
+            rerun_layout.REVOLUTION_TIMELINE,
+            start=rrb.TimeRangeBoundary.cursor_relative(seq=-int(FOLLOW_REVOLUTIONS)),
+            end=rrb.TimeRangeBoundary.cursor_relative(seq=1)),
+    ]
+    if header.parameter_timeline is not None:
+        ranges.append(rrb.VisibleTimeRange(
+            header.parameter_timeline.name,
+            start=rrb.TimeRangeBoundary.cursor_relative(seq=-FOLLOW_INFLOW_STEPS),
+            end=rrb.TimeRangeBoundary.cursor_relative(seq=1)))
+    return ranges
+
+
+def _units(header: RecordingHeader, members: tuple[int, ...]) -> str:
+    return ", ".join(sorted({header.signals[index].unit for index in members}))
+
 
 def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
-    """3-D view, grouped time-series views, event log, config text and an expanded time panel on ``sim_time``."""
-    series_views = []
-    for group, members in rerun_layout.grouped_signals(header.signals):
-        units = sorted({header.signals[index].unit for index in members})
-        series_views.append(
-            rrb.TimeSeriesView(
-                origin=group.entity,
-                name=f"{group.title} [{', '.join(units)}]",
-                plot_legend=rrb.PlotLegend(rrb.Corner2D.RightTop, visible=True),
-            )
+    """The layout described in the module docstring, for the signals and derived series of ``header``."""
+    groups = rerun_layout.grouped_signals(header.signals)
+    followed = [(group, members) for group, members in groups if group in FOLLOWED_GROUPS] or list(groups[:3])
+    follow_views = [
+        rrb.TimeSeriesView(
+            origin=group.entity,
+            name=f"{group.title} [{_units(header, members)}], last {FOLLOW_REVOLUTIONS:g} rev",
+            plot_legend=LEGEND,
+            time_ranges=_follow_ranges(header),
         )
+        for group, members in followed
+    ]
+    whole_run_views = [
+        rrb.TimeSeriesView(origin=group.entity, name=f"{group.title} [{_units(header, members)}]", plot_legend=LEGEND)
+        for group, members in groups
+    ]
+    analysis_units = {}
+    for spec in header.analysis:
+        analysis_units.setdefault(spec.view, set()).add(spec.unit)
+    analysis_views = {
+        view.key: rrb.TimeSeriesView(origin=view.entity,
+                                     name=f"{view.title} [{', '.join(sorted(analysis_units[view.key]))}]",
+                                     plot_legend=LEGEND)
+        for view in rerun_layout.ANALYSIS_VIEWS if view.key in analysis_units
+    }
+    rows = [rrb.Horizontal(*follow_views)]
+    middle = [analysis_views[key] for key in ("damping", "growth") if key in analysis_views]
+    if middle:
+        rows.append(rrb.Horizontal(*middle))
+    bottom = [rrb.Tabs(*whole_run_views)]
+    if "frequency" in analysis_views:
+        bottom.append(analysis_views["frequency"])
+    rows.append(rrb.Horizontal(*bottom))
     geometry = rrb.Spatial3DView(
         origin=rerun_layout.SCENE_ROOT,
-        name=f"Deformed geometry (elastic deflections x{header.deflection_scale:g})",
+        name=(f"Whirl: wing and pylon deflections x{header.deflection_scale:g}, "
+              f"blades x{header.blade_deflection_scale:g}"),
     )
     notes = rrb.Tabs(
         rrb.TextLogView(origin=rerun_layout.EVENTS_ROOT, name="Events"),
@@ -39,7 +107,7 @@ def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(geometry, notes, row_shares=[3.0, 1.0]),
-            rrb.Grid(*series_views, grid_columns=2),
+            rrb.Vertical(*rows),
             column_shares=[2.0, 3.0],
         ),
         rrb.TimePanel(state="expanded", timeline=rerun_layout.SIM_TIME_TIMELINE, play_state="paused"),

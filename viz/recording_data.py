@@ -13,6 +13,14 @@ Conventions:
 - Scene points are in metres in the world frame described by ``frame_convention``; elastic deflections are already
   multiplied by ``deflection_scale`` for visibility, and every recording states that factor.
 
+- Wing and pylon (airframe) deflections and blade deflections have separate display factors (``deflection_scale``,
+  ``blade_deflection_scale``): a wing tip moves millimetres where a blade tip moves centimetres, and one factor
+  large enough for the wing bends elastic blades beyond recognition.
+- ``start_time_unix_nanoseconds`` is the wall-clock time of the run's start (UTC); MCAP log times are that plus the
+  simulation time, so viewers show real dates, while both formats keep the simulation time itself.
+
+Derived series (predictions, identified damping, envelopes) have their own times: ``viz.recording_analysis``.
+
 Streaming writers take the static parts once (:class:`RecordingHeader`) and then consecutive
 :class:`RecordingBlock` s; :class:`RecordingData` is a whole run and splits itself into both.
 """
@@ -28,16 +36,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from viz.errors import RecordingError
-
-SIGNAL_PATH_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*")
-"""A signal path: ``/``-separated ASCII identifiers (valid Rerun entity path parts and protobuf field names)."""
+from viz.recording_analysis import AnalysisPoints, AnalysisSeries, AnalysisSpec, check_analysis_specs
+from viz.recording_checks import (
+    NANOSECONDS_PER_SECOND,
+    SIGNAL_PATH_PATTERN,
+    check_text,
+    readonly_float_array,
+    time_to_nanoseconds,
+)
 
 RESERVED_SIGNAL_ROOTS = ("sim_time", "revolution")
 """First path segments that the recordings use for their own time axes and so refuse for signals."""
 
 APPLICATION_ID_PATTERN = re.compile(r"[A-Za-z0-9_.\-]+")
-
-NANOSECONDS_PER_SECOND = 1_000_000_000
 
 DEFAULT_SCENE_FRAMES_PER_REVOLUTION = 32
 """3-D scene frames per rotor revolution that the writers keep by default (signals keep every sample)."""
@@ -56,9 +67,10 @@ class EventKind(enum.Enum):
     INFO = "info"
 
 
-def time_to_nanoseconds(time_seconds: np.ndarray) -> np.ndarray:
-    """Simulation times [s] as the integer nanoseconds both formats store (round half to even)."""
-    return np.rint(np.asarray(time_seconds, dtype=np.float64) * NANOSECONDS_PER_SECOND).astype(np.int64)
+SCENE_SLOT_TOLERANCE = 1e-6
+"""A sample this close (in slots) before a slot boundary counts as on it: revolutions computed from time carry
+rounding errors of either sign, and a sample meant for k/32 rev that lands at k/32 - 1e-15 must not fall into
+the previous slot (which drops its frame and leaves the gaps uneven)."""
 
 
 def scene_frame_indices(
@@ -66,15 +78,18 @@ def scene_frame_indices(
 ) -> tuple[np.ndarray, int | None]:
     """Which samples get a 3-D scene frame: the first sample in each ``1 / frames_per_revolution`` of a revolution.
 
-    The 3-D scene is display data and the largest part of a recording; 32 frames per revolution (11.25 degrees of
-    azimuth) replay smoothly while the signals keep every sample. ``None`` keeps every sample. ``previous_slot``
-    is the slot of the last frame of the previous block (``None`` before the first block); returns the indices and
-    the slot to pass with the next block. A rotor at rest (constant revolution) gets a single frame.
+    Slot k holds the samples with k <= revolution * frames_per_revolution + ``SCENE_SLOT_TOLERANCE`` < k + 1, so a
+    run sampled at a multiple of the frame rate keeps exactly every (samples per slot)-th sample, evenly spaced,
+    whatever the rounding of its revolution values. The 3-D scene is display data and the largest part of a
+    recording; 32 frames per revolution (11.25 degrees of azimuth) replay smoothly while the signals keep every
+    sample. ``None`` keeps every sample. ``previous_slot`` is the slot of the last frame of the previous block
+    (``None`` before the first block); returns the indices and the slot to pass with the next block. A rotor at
+    rest (constant revolution) gets a single frame.
     """
     count = int(np.asarray(revolution).shape[0])
     if frames_per_revolution is None:
         return np.arange(count), previous_slot
-    slots = np.floor(np.asarray(revolution) * frames_per_revolution).astype(np.int64)
+    slots = np.floor(np.asarray(revolution) * frames_per_revolution + SCENE_SLOT_TOLERANCE).astype(np.int64)
     keep = np.empty(count, dtype=bool)
     keep[0] = previous_slot is None or slots[0] != previous_slot
     keep[1:] = slots[1:] != slots[:-1]
@@ -92,28 +107,6 @@ def check_frames_per_revolution(frames_per_revolution: object, path: object) -> 
             "or None to record the scene at every sample"
         )
     return frames_per_revolution
-
-
-def _readonly_float_array(value: object, name: str, shape_text: str, ndim: int) -> np.ndarray:
-    array = np.asarray(value)
-    if array.dtype.kind not in "fiu":
-        raise RecordingError(f"{name} has dtype {array.dtype}: give real numbers as a {shape_text} float array")
-    if array.ndim != ndim:
-        raise RecordingError(f"{name} has shape {array.shape}: give a {shape_text} array")
-    copied = np.array(array, dtype=np.float64, copy=True)
-    if not np.all(np.isfinite(copied)):
-        bad = np.argwhere(~np.isfinite(copied))[0]
-        raise RecordingError(f"{name} is not finite at index {tuple(int(i) for i in bad)}: give finite values only")
-    copied.setflags(write=False)
-    return copied
-
-
-def _check_text(value: object, name: str, *, ascii_only: bool) -> str:
-    if not isinstance(value, str) or not value.strip():
-        raise RecordingError(f"{name} is {value!r}: give a non-empty string")
-    if ascii_only and not (value.isascii() and value.isprintable()):
-        raise RecordingError(f"{name} is {value!r}: use printable ASCII characters only")
-    return value
 
 
 def _check_time_axis(time: np.ndarray, name: str) -> None:
@@ -154,7 +147,7 @@ class SignalSpec:
             raise RecordingError(
                 f"signal path {self.path!r} starts with a reserved name {RESERVED_SIGNAL_ROOTS}: rename the signal"
             )
-        _check_text(self.unit, f"unit of signal {self.path!r}", ascii_only=True)
+        check_text(self.unit, f"unit of signal {self.path!r}", ascii_only=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,7 +161,7 @@ class TimeSignal:
     def __post_init__(self) -> None:
         SignalSpec(self.path, self.unit)
         object.__setattr__(
-            self, "values", _readonly_float_array(self.values, f"signal {self.path!r} values", "(T,)", 1)
+            self, "values", readonly_float_array(self.values, f"signal {self.path!r} values", "(T,)", 1)
         )
 
     @property
@@ -192,36 +185,89 @@ class SceneShape:
             raise RecordingError(f"scene blade_count is {self.blade_count}: give at least one blade")
 
 
+def check_start_time(value: object) -> int:
+    """The wall-clock start of a run: integer nanoseconds since 1970-01-01 UTC, >= 0."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise RecordingError(f"start_time_unix_nanoseconds is {value!r}: give the run's start as integer "
+                             "nanoseconds since 1970-01-01 UTC (time.time_ns())")
+    return value
+
+
+def check_display_factor(value: object, name: str) -> float:
+    """A display magnification factor: finite and > 0 (1.0 = true scale)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise RecordingError(f"{name} is {value!r}: give a finite factor > 0 (1.0 = true scale)")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class ParameterTimeline:
+    """A second timeline made from a signal that rises through the run, e.g. the inflow ratio of a ramp.
+
+    Rerun timelines are integers: sample i is at ``round(signal_i * steps_per_unit)`` on the sequence timeline
+    ``name`` (the inflow ratio in steps of 1e-4: 11800 = lambda 1.18). Selecting it in the viewer's time panel puts
+    the parameter on the x axis of every time-series view (the predicted and identified damping then read as the
+    paper's damping-versus-inflow figures).
+    """
+
+    name: str
+    signal_path: str
+    steps_per_unit: int
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or SIGNAL_PATH_PATTERN.fullmatch(self.name) is None or "/" in self.name:
+            raise RecordingError(f"parameter timeline name {self.name!r}: give one ASCII identifier")
+        if self.name in RESERVED_SIGNAL_ROOTS:
+            raise RecordingError(f"parameter timeline name {self.name!r} is reserved: choose another")
+        if isinstance(self.steps_per_unit, bool) or not isinstance(self.steps_per_unit, int) or self.steps_per_unit < 1:
+            raise RecordingError(f"parameter timeline steps_per_unit {self.steps_per_unit!r}: give an integer >= 1")
+
+    def sequence(self, values: np.ndarray) -> np.ndarray:
+        """Timeline positions (int64) of the signal ``values``."""
+        return np.rint(np.asarray(values, dtype=np.float64) * self.steps_per_unit).astype(np.int64)
+
+
 @dataclass(frozen=True, eq=False)
 class SceneSeries:
     """Deformed geometry per time sample, in metres, world frame.
 
     wing_line: (T, k_w, 3) wing elastic-axis points, root to tip.
+    wing_leading_edge, wing_trailing_edge: (T, k_w, 3) the wing planform's edges at the same stations (the
+    section pitched by the wing torsion), drawn as the wing surface.
     pylon_line: (T, 2, 3) wing tip to hub.
     hub: (T, 3) hub centre.
     hub_orientation: (T, 4) unit quaternion (x, y, z, w) of the rotating hub frame relative to the world frame.
     blade_lines: (T, n_blades, k_b, 3) blade elastic-axis points, root to tip.
-    deflection_scale: elastic deflections in all points above are already multiplied by this factor [-].
+    deflection_scale: the wing and pylon deflections (so also the hub's motion) in the points above are already
+    multiplied by this factor [-].
+    blade_deflection_scale: the same for the blade and hub-flap (teeter, coning) deflections [-].
     frame_convention: text that defines the world frame axes (stated in every recording).
     """
 
     wing_line: np.ndarray
+    wing_leading_edge: np.ndarray
+    wing_trailing_edge: np.ndarray
     pylon_line: np.ndarray
     hub: np.ndarray
     hub_orientation: np.ndarray
     blade_lines: np.ndarray
     deflection_scale: float
+    blade_deflection_scale: float
     frame_convention: str
 
     def __post_init__(self) -> None:
-        wing = _readonly_float_array(self.wing_line, "scene wing_line", "(T, k_w, 3)", 3)
-        pylon = _readonly_float_array(self.pylon_line, "scene pylon_line", "(T, 2, 3)", 3)
-        hub = _readonly_float_array(self.hub, "scene hub", "(T, 3)", 2)
-        orientation = _readonly_float_array(self.hub_orientation, "scene hub_orientation", "(T, 4)", 2)
-        blades = _readonly_float_array(self.blade_lines, "scene blade_lines", "(T, n_blades, k_b, 3)", 4)
+        wing = readonly_float_array(self.wing_line, "scene wing_line", "(T, k_w, 3)", 3)
+        leading = readonly_float_array(self.wing_leading_edge, "scene wing_leading_edge", "(T, k_w, 3)", 3)
+        trailing = readonly_float_array(self.wing_trailing_edge, "scene wing_trailing_edge", "(T, k_w, 3)", 3)
+        pylon = readonly_float_array(self.pylon_line, "scene pylon_line", "(T, 2, 3)", 3)
+        hub = readonly_float_array(self.hub, "scene hub", "(T, 3)", 2)
+        orientation = readonly_float_array(self.hub_orientation, "scene hub_orientation", "(T, 4)", 2)
+        blades = readonly_float_array(self.blade_lines, "scene blade_lines", "(T, n_blades, k_b, 3)", 4)
         samples = wing.shape[0]
         expected = {
             "wing_line": (wing, (samples, wing.shape[1], 3)),
+            "wing_leading_edge": (leading, (samples, wing.shape[1], 3)),
+            "wing_trailing_edge": (trailing, (samples, wing.shape[1], 3)),
             "pylon_line": (pylon, (samples, 2, 3)),
             "hub": (hub, (samples, 3)),
             "hub_orientation": (orientation, (samples, 4)),
@@ -234,15 +280,14 @@ class SceneSeries:
         if np.any(np.abs(norms - 1.0) > UNIT_QUATERNION_TOLERANCE):
             index = int(np.argmax(np.abs(norms - 1.0)))
             raise RecordingError(f"scene hub_orientation[{index}] has norm {norms[index]}: give unit quaternions")
-        scale = self.deflection_scale
-        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
-            raise RecordingError(f"scene deflection_scale is {scale!r}: give a finite factor > 0 (1.0 = true scale)")
-        _check_text(self.frame_convention, "scene frame_convention", ascii_only=False)
+        for name in ("deflection_scale", "blade_deflection_scale"):
+            object.__setattr__(self, name, check_display_factor(getattr(self, name), f"scene {name}"))
+        check_text(self.frame_convention, "scene frame_convention", ascii_only=False)
         SceneShape(wing.shape[1], blades.shape[1], blades.shape[2])
-        for name, array in (("wing_line", wing), ("pylon_line", pylon), ("hub", hub),
-                            ("hub_orientation", orientation), ("blade_lines", blades)):
+        for name, array in (("wing_line", wing), ("wing_leading_edge", leading), ("wing_trailing_edge", trailing),
+                            ("pylon_line", pylon), ("hub", hub), ("hub_orientation", orientation),
+                            ("blade_lines", blades)):
             object.__setattr__(self, name, array)
-        object.__setattr__(self, "deflection_scale", float(scale))
 
     @property
     def sample_count(self) -> int:
@@ -256,11 +301,14 @@ class SceneSeries:
         """The samples ``start:stop``."""
         return SceneSeries(
             wing_line=self.wing_line[start:stop],
+            wing_leading_edge=self.wing_leading_edge[start:stop],
+            wing_trailing_edge=self.wing_trailing_edge[start:stop],
             pylon_line=self.pylon_line[start:stop],
             hub=self.hub[start:stop],
             hub_orientation=self.hub_orientation[start:stop],
             blade_lines=self.blade_lines[start:stop],
             deflection_scale=self.deflection_scale,
+            blade_deflection_scale=self.blade_deflection_scale,
             frame_convention=self.frame_convention,
         )
 
@@ -292,11 +340,17 @@ def _check_metadata(metadata: object) -> tuple[tuple[str, str], ...]:
     for pair in metadata:
         if not (isinstance(pair, tuple) and len(pair) == 2 and all(isinstance(item, str) for item in pair)):
             raise RecordingError(f"metadata entry {pair!r} is not a (key, value) pair of strings")
-        key = _check_text(pair[0], "metadata key", ascii_only=True)
+        key = check_text(pair[0], "metadata key", ascii_only=True)
         if key in keys:
             raise RecordingError(f"metadata key {key!r} appears twice: give each key once")
         keys.add(key)
     return metadata
+
+
+def check_final_metadata(metadata: tuple[tuple[str, str], ...],
+                         final_metadata: tuple[tuple[str, str], ...]) -> tuple[tuple[str, str], ...]:
+    """The header's metadata followed by the pairs known only when a recorder closes; keys must stay unique."""
+    return _check_metadata(tuple(metadata) + tuple(final_metadata))
 
 
 def _check_config_toml(config_toml: object) -> str:
@@ -336,9 +390,14 @@ class RecordingHeader:
     signals: tuple[SignalSpec, ...]
     scene_shape: SceneShape
     deflection_scale: float
+    blade_deflection_scale: float
     frame_convention: str
     config_toml: str
     metadata: tuple[tuple[str, str], ...]
+    start_time_unix_nanoseconds: int
+    seconds_per_revolution: float
+    analysis: tuple[AnalysisSpec, ...] = ()
+    parameter_timeline: ParameterTimeline | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.application_id, str) or APPLICATION_ID_PATTERN.fullmatch(self.application_id) is None:
@@ -350,10 +409,21 @@ class RecordingHeader:
         _check_signal_specs(self.signals)
         if not isinstance(self.scene_shape, SceneShape):
             raise RecordingError("header scene_shape must be a SceneShape")
-        if not (isinstance(self.deflection_scale, float) and math.isfinite(self.deflection_scale)
-                and self.deflection_scale > 0):
-            raise RecordingError(f"header deflection_scale is {self.deflection_scale!r}: give a finite float > 0")
-        _check_text(self.frame_convention, "header frame_convention", ascii_only=False)
+        for name in ("deflection_scale", "blade_deflection_scale"):
+            if not isinstance(getattr(self, name), float):
+                raise RecordingError(f"header {name} is {getattr(self, name)!r}: give a finite float > 0")
+            check_display_factor(getattr(self, name), f"header {name}")
+        check_start_time(self.start_time_unix_nanoseconds)
+        check_display_factor(self.seconds_per_revolution, "header seconds_per_revolution")
+        check_analysis_specs(self.analysis)
+        if self.parameter_timeline is not None:
+            if not isinstance(self.parameter_timeline, ParameterTimeline):
+                raise RecordingError("header parameter_timeline must be a ParameterTimeline or None")
+            if self.parameter_timeline.signal_path not in [spec.path for spec in self.signals]:
+                raise RecordingError(
+                    f"parameter timeline {self.parameter_timeline.name!r} follows the signal "
+                    f"{self.parameter_timeline.signal_path!r}, which the recording does not have")
+        check_text(self.frame_convention, "header frame_convention", ascii_only=False)
         _check_config_toml(self.config_toml)
         _check_metadata(self.metadata)
 
@@ -364,7 +434,9 @@ class RecordingBlock:
 
     time: (T,) [s]; revolution: (T,) cumulative rotor revolutions [rev]; signals in the header's order;
     events: those after the previous block's last sample and at or before this block's last sample
-    (``time[-1]``); the recorders check the lower bound.
+    (``time[-1]``); the recorders check the lower bound. analysis: points of the header's derived series that became
+    known with this block, at times up to ``time[-1]`` (they may lie before the block: an estimate is placed at the
+    centre of the window it was computed from).
     """
 
     time: np.ndarray
@@ -372,11 +444,12 @@ class RecordingBlock:
     signals: tuple[TimeSignal, ...]
     scene: SceneSeries
     events: tuple[EventRecord, ...] = ()
+    analysis: tuple[AnalysisPoints, ...] = ()
 
     def __post_init__(self) -> None:
-        time = _readonly_float_array(self.time, "block time", "(T,)", 1)
+        time = readonly_float_array(self.time, "block time", "(T,)", 1)
         _check_time_axis(time, "block time")
-        revolution = _readonly_float_array(self.revolution, "block revolution", "(T,)", 1)
+        revolution = readonly_float_array(self.revolution, "block revolution", "(T,)", 1)
         _check_revolution_axis(revolution, time, "block revolution")
         if not isinstance(self.signals, tuple) or not all(isinstance(s, TimeSignal) for s in self.signals):
             raise RecordingError("block signals must be a tuple of TimeSignal")
@@ -400,6 +473,13 @@ class RecordingBlock:
                     f"event {event.kind.value} at {event.time} s is after the block's last sample ({time[-1]} s): "
                     "append each event with the first block that reaches its time"
                 )
+        if not isinstance(self.analysis, tuple) or not all(isinstance(a, AnalysisPoints) for a in self.analysis):
+            raise RecordingError("block analysis must be a tuple of AnalysisPoints")
+        for points in self.analysis:
+            if points.count and points.time[-1] > time[-1] + 0.5 / NANOSECONDS_PER_SECOND:
+                raise RecordingError(
+                    f"analysis series {points.path!r} has a point at {points.time[-1]} s, after the block's last "
+                    f"sample ({time[-1]} s): append each point with the first block that reaches its time")
         object.__setattr__(self, "time", time)
         object.__setattr__(self, "revolution", revolution)
 
@@ -437,12 +517,19 @@ class RecordingBlock:
             raise RecordingError(
                 f"block scene shape {self.scene.shape} differs from the recording's {header.scene_shape}"
             )
-        if (self.scene.deflection_scale, self.scene.frame_convention) != (
-            header.deflection_scale, header.frame_convention
+        if (self.scene.deflection_scale, self.scene.blade_deflection_scale, self.scene.frame_convention) != (
+            header.deflection_scale, header.blade_deflection_scale, header.frame_convention
         ):
             raise RecordingError(
-                "block scene deflection_scale/frame_convention differ from the recording's: keep them for the whole run"
+                "block scene deflection scales/frame_convention differ from the recording's: keep them for the whole "
+                "run"
             )
+        declared = {spec.path for spec in header.analysis}
+        for points in self.analysis:
+            if points.path not in declared:
+                raise RecordingError(
+                    f"block analysis series {points.path!r} is not declared in the recording's header "
+                    f"({sorted(declared)}): declare every derived series when the recorder opens")
 
 
 @dataclass(frozen=True, eq=False)
@@ -451,7 +538,10 @@ class RecordingData:
 
     time: (T,) [s], strictly increasing, t >= 0; revolution: (T,) cumulative rotor revolutions [rev];
     config_toml: the run's configuration file text; metadata: (key, value) pairs such as model, inflow ratio,
-    package versions.
+    package versions; start_time_unix_nanoseconds: the run's wall-clock start; seconds_per_revolution: the rotor's
+    period [s] (the viewer's follow-the-cursor views span a few of them); analysis_specs and analysis: the
+    derived series and their points over the whole run (``viz.recording_analysis``); parameter_timeline: a second
+    timeline from a signal (see :class:`ParameterTimeline`), or None.
     """
 
     application_id: str
@@ -462,6 +552,11 @@ class RecordingData:
     events: tuple[EventRecord, ...]
     config_toml: str
     metadata: tuple[tuple[str, str], ...]
+    start_time_unix_nanoseconds: int
+    seconds_per_revolution: float
+    analysis_specs: tuple[AnalysisSpec, ...] = ()
+    analysis: tuple[AnalysisPoints, ...] = ()
+    parameter_timeline: ParameterTimeline | None = None
     header: RecordingHeader = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -473,10 +568,17 @@ class RecordingData:
             signals=tuple(signal.spec for signal in self.signals),
             scene_shape=self.scene.shape,
             deflection_scale=self.scene.deflection_scale,
+            blade_deflection_scale=self.scene.blade_deflection_scale,
             frame_convention=self.scene.frame_convention,
             config_toml=self.config_toml,
             metadata=self.metadata,
+            start_time_unix_nanoseconds=self.start_time_unix_nanoseconds,
+            seconds_per_revolution=self.seconds_per_revolution,
+            analysis=self.analysis_specs,
+            parameter_timeline=self.parameter_timeline,
         )
+        if not isinstance(self.analysis, tuple) or not all(isinstance(a, AnalysisPoints) for a in self.analysis):
+            raise RecordingError("analysis must be a tuple of AnalysisPoints")
         for event in self.events:
             if not block.time[0] <= event.time <= block.time[-1]:
                 raise RecordingError(
@@ -500,12 +602,20 @@ class RecordingData:
             event for event in self.events
             if event.time <= end and (start == 0 or event.time > self.time[start - 1])
         )
+        analysis = []
+        for points in self.analysis:
+            after_previous = points.time > self.time[start - 1] if start > 0 else np.ones(points.count, dtype=bool)
+            last_block = stop == self.sample_count
+            selected = after_previous & ((points.time <= end) | last_block)
+            if np.any(selected):
+                analysis.append(AnalysisPoints(points.path, points.time[selected], points.values[selected]))
         return RecordingBlock(
             time=self.time[start:stop],
             revolution=self.revolution[start:stop],
             signals=tuple(TimeSignal(s.path, s.unit, s.values[start:stop]) for s in self.signals),
             scene=self.scene.select(start, stop),
             events=events,
+            analysis=tuple(analysis),
         )
 
     def blocks(self, samples_per_block: int) -> tuple[RecordingBlock, ...]:
@@ -522,9 +632,11 @@ class RecordingData:
 class RecordedSignals:
     """What the readers give back for re-analysis (the scene is left out).
 
-    time_nanoseconds: (T,) int64 as stored (see :func:`time_to_nanoseconds`); time: (T,) [s] the same, as float;
-    revolution: (T,) [rev] and signal values exactly as written (both formats store them as float64); events sorted by
-    time, their times rounded to the nanosecond; config_toml and metadata exactly as written.
+    time_nanoseconds: (T,) int64 simulation time as stored (see :func:`time_to_nanoseconds`; an MCAP log time less
+    the run's start); time: (T,) [s] the same, as float; revolution: (T,) [rev] and signal values exactly as written
+    (both formats store them as float64); events sorted by time, their times rounded to the nanosecond; config_toml
+    and metadata exactly as written; the derived series (``analysis``), the display factors and the run's
+    wall-clock start.
     """
 
     application_id: str
@@ -536,7 +648,18 @@ class RecordedSignals:
     config_toml: str
     metadata: tuple[tuple[str, str], ...]
     deflection_scale: float
+    blade_deflection_scale: float
     frame_convention: str
+    start_time_unix_nanoseconds: int
+    analysis: tuple[AnalysisSeries, ...] = ()
+
+    def analysis_series(self, path: str) -> AnalysisSeries:
+        """The derived series with this path; RecordingError if there is none."""
+        for series in self.analysis:
+            if series.spec.path == path:
+                return series
+        raise RecordingError(f"no analysis series {path!r} in the recording: choose one of "
+                             f"{[series.spec.path for series in self.analysis]}")
 
     def signal(self, path: str) -> TimeSignal:
         """The signal with this path; RecordingError if there is none."""

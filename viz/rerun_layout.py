@@ -13,7 +13,7 @@ import rerun as rr
 from viz.recording_data import EventKind, SignalSpec
 
 FORMAT_NAME = "whirlflutter-flutter-onset"
-FORMAT_VERSION = "1"
+FORMAT_VERSION = "2"
 
 SIM_TIME_TIMELINE = "sim_time"
 """Duration timeline: simulation time, stored as integer nanoseconds."""
@@ -21,14 +21,27 @@ SIM_TIME_TIMELINE = "sim_time"
 REVOLUTION_TIMELINE = "revolution"
 """Sequence timeline: number of completed rotor revolutions, floor(revolution); the exact value is a scalar."""
 
+INFLOW_RATIO_TIMELINE = "inflow_ratio_x1e4"
+"""Sequence timeline of a ramp: the inflow ratio in steps of 1e-4 (11800 = lambda 1.18)."""
+INFLOW_RATIO_STEPS = 10_000
+
 SIGNALS_ROOT = "/signals"
 REVOLUTION_ENTITY = "/rotor_revolutions"
 SCENE_ROOT = "/scene"
 AIRFRAME_ENTITY = "/scene/airframe"
 """Two line strips per row: the wing elastic axis, then the pylon (wing tip to hub)."""
+WING_SURFACE_ENTITY = "/scene/wing_surface"
+"""Mesh3D of the deformed wing planform: vertices leading edge then trailing edge, root to tip."""
+NACELLE_ENTITY = "/scene/nacelle"
+"""Transform3D of the nacelle (origin at the wing tip, z along the shaft) and, below it, the nacelle body."""
+NACELLE_BODY_ENTITY = "/scene/nacelle/body"
 BLADES_ENTITY = "/scene/blades"
 """One line strip per blade per row, blade 1 first."""
 HUB_FRAME_ENTITY = "/scene/hub_frame"
+SPINNER_ENTITY = "/scene/hub_frame/spinner"
+"""The spinner, an ellipsoid in the rotating hub frame (z along the shaft)."""
+HUB_TRAIL_ENTITY = "/scene/hub_trail"
+"""One line strip per row: the hub's path over the last ``viz.rerun_scene.TRAIL_REVOLUTIONS`` revolutions."""
 EVENTS_ROOT = "/events"
 RUN_ROOT = "/run"
 CONFIG_ENTITY = "/run/config_toml"
@@ -61,36 +74,54 @@ class SignalGroup:
 
 WING_TIP_TRANSLATIONS = SignalGroup("wing_tip_translations", "Wing tip translations")
 WING_TIP_ROTATIONS = SignalGroup("wing_tip_rotations", "Wing tip rotations")
-ROTOR_TEETER = SignalGroup("rotor_teeter", "Rotor teeter")
+ROTOR_FLAP = SignalGroup("rotor_flap", "Rotor teeter and coning")
+BLADE_ANGLES = SignalGroup("blade_angles", "Blade flap and lag angles")
 BLADE_DEFLECTIONS = SignalGroup("blade_deflections", "Blade tip deflections")
-BLADE_ROTATIONS = SignalGroup("blade_rotations", "Blade tip torsion")
-FLIGHT_CONDITION = SignalGroup("flight_condition", "Flight condition")
+BLADE_TORSION = SignalGroup("blade_torsion", "Blade tip torsion")
+ROTOR_AZIMUTH = SignalGroup("rotor_azimuth", "Rotor azimuth")
+COLLECTIVE = SignalGroup("collective", "Collective pitch")
+INFLOW_RATIO = SignalGroup("inflow_ratio", "Inflow ratio")
+EXCITATION = SignalGroup("excitation", "Wing-tip excitation")
 OTHER_SIGNALS = SignalGroup("other_signals", "Other signals")
 SIGNAL_GROUPS = (
-    WING_TIP_TRANSLATIONS, WING_TIP_ROTATIONS, ROTOR_TEETER, BLADE_DEFLECTIONS, BLADE_ROTATIONS, FLIGHT_CONDITION,
-    OTHER_SIGNALS,
+    WING_TIP_TRANSLATIONS, WING_TIP_ROTATIONS, ROTOR_FLAP, BLADE_ANGLES, BLADE_DEFLECTIONS, BLADE_TORSION,
+    ROTOR_AZIMUTH, COLLECTIVE, INFLOW_RATIO, EXCITATION, OTHER_SIGNALS,
 )
+"""Every group holds one physical kind in one unit, so a view never mixes radians with a ratio, or an angle that
+drifts (the free rotor's azimuth) with one that oscillates (teeter)."""
 
 _BLADE_PATH = re.compile(r"blade_[0-9]+/")
-_ROTOR_NON_TEETER = ("rotor/collective", "rotor/azimuth")
 
 
 def signal_group(spec: SignalSpec) -> SignalGroup:
     """The group of a signal (first matching rule wins).
 
-    ``wing_tip/*`` in metres -> wing tip translations; other ``wing_tip/*`` -> wing tip rotations; ``rotor/*``
-    except collective and azimuth -> rotor teeter; ``blade_<n>/*`` in metres -> blade tip deflections (flap,
-    lag); ``blade_<n>/*`` in radians -> blade tip torsion; ``flight/*`` and
-    ``rotor/collective`` -> flight condition; everything else (e.g. ``rotor/azimuth``) -> other signals.
+    ``wing_tip/*`` in metres -> wing tip translations, otherwise wing tip rotations; ``rotor/teeter``,
+    ``rotor/coning`` -> rotor teeter and coning; ``rotor/azimuth*`` -> rotor azimuth; ``rotor/collective`` ->
+    collective; ``flight/inflow_ratio`` -> inflow ratio; ``excitation/*`` -> wing-tip excitation; ``blade_<n>/*``
+    whose name holds ``torsion`` -> blade tip torsion, other ``blade_<n>/*`` in metres -> blade tip deflections,
+    in radians -> blade flap and lag angles (rigid blades); everything else -> other signals.
     """
-    if spec.path.startswith("wing_tip/"):
-        return WING_TIP_TRANSLATIONS if spec.unit == "m" else WING_TIP_ROTATIONS
-    if spec.path.startswith("rotor/") and spec.path not in _ROTOR_NON_TEETER:
-        return ROTOR_TEETER
-    if _BLADE_PATH.match(spec.path) and spec.unit in ("m", "rad"):
-        return BLADE_DEFLECTIONS if spec.unit == "m" else BLADE_ROTATIONS
-    if spec.path.startswith("flight/") or spec.path == "rotor/collective":
-        return FLIGHT_CONDITION
+    path, unit = spec.path, spec.unit
+    if path.startswith("wing_tip/"):
+        return WING_TIP_TRANSLATIONS if unit == "m" else WING_TIP_ROTATIONS
+    if path in ("rotor/teeter", "rotor/coning"):
+        return ROTOR_FLAP
+    if path.startswith("rotor/azimuth"):
+        return ROTOR_AZIMUTH
+    if path == "rotor/collective":
+        return COLLECTIVE
+    if path == "flight/inflow_ratio":
+        return INFLOW_RATIO
+    if path.startswith("excitation/"):
+        return EXCITATION
+    if _BLADE_PATH.match(path):
+        if "torsion" in path.rsplit("/", 1)[-1]:
+            return BLADE_TORSION
+        if unit == "m":
+            return BLADE_DEFLECTIONS
+        if unit == "rad":
+            return BLADE_ANGLES
     return OTHER_SIGNALS
 
 
@@ -101,6 +132,32 @@ def grouped_signals(signals: tuple[SignalSpec, ...]) -> tuple[tuple[SignalGroup,
         (group, tuple(index for index, member in enumerate(groups) if member == group))
         for group in SIGNAL_GROUPS if group in groups
     )
+
+
+ANALYSIS_ROOT = "/analysis"
+
+
+@dataclass(frozen=True)
+class AnalysisView:
+    """A view of derived series: those whose path starts with ``key`` (``viz.recording_analysis``)."""
+
+    key: str
+    title: str
+
+    @property
+    def entity(self) -> str:
+        return f"{ANALYSIS_ROOT}/{self.key}"
+
+
+DAMPING_VIEW = AnalysisView("damping", "Damping Re(s)/Omega: Floquet (lines), identified (points), critical (x)")
+FREQUENCY_VIEW = AnalysisView("frequency", "Frequency: Floquet (lines), identified (points)")
+GROWTH_VIEW = AnalysisView("growth", "Growth ln(amplitude / amplitude limit)")
+ANALYSIS_VIEWS = (DAMPING_VIEW, FREQUENCY_VIEW, GROWTH_VIEW)
+
+
+def analysis_entity(path: str) -> str:
+    """Entity of one derived series, e.g. ``/analysis/damping/floquet/c``."""
+    return f"{ANALYSIS_ROOT}/{path}"
 
 
 def event_entity(kind: EventKind) -> str:

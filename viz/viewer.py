@@ -90,9 +90,9 @@ def recording_end_time(path: Path) -> float:
     """The last sample time [s] of a whirlflutter recording (.rrd or .mcap)."""
     _check_viewable(path)
     if path.suffix == ".mcap":
-        from viz.mcap_recording import read_mcap as reader
+        from viz.mcap_reader import read_mcap as reader
     else:
-        from viz.rerun_recording import read_rrd_signals as reader
+        from viz.rerun_reader import read_rrd_signals as reader
     recorded = reader(path)
     return float(recorded.time[-1]) if len(recorded.time) else 0.0
 

@@ -29,6 +29,11 @@ WHIRL_GROWTH_RATE = 0.05
 WHIRL_AMPLITUDE = 0.01
 """Initial wing tip whirl amplitude [m]."""
 DEFLECTION_SCALE = 10.0
+BLADE_DEFLECTION_SCALE = 2.0
+WING_CHORD = 1.6
+"""[m]"""
+START_TIME_UNIX_NANOSECONDS = 1_797_501_600_000_000_000
+"""2026-12-17T10:00:00Z: the run's wall-clock start."""
 FRAME_CONVENTION = (
     "world frame: origin at the wing root on the elastic axis; x forward along the rotor shaft (upstream), "
     "y outboard along the wing span, z up; right-handed"
@@ -94,6 +99,11 @@ def _scene(time: np.ndarray, signals: list[TimeSignal], wing_points: int, blade_
     wing[:, :, 0] = DEFLECTION_SCALE * values["wing_tip/x_h"][:, None] * bending
     wing[:, :, 1] = WING_SEMISPAN * span + DEFLECTION_SCALE * values["wing_tip/y_h"][:, None] * bending
     wing[:, :, 2] = DEFLECTION_SCALE * values["wing_tip/z_h"][:, None] * bending
+    pitch_along_span = DEFLECTION_SCALE * values["wing_tip/alpha_h"][:, None] * span
+    forward = np.stack([-np.cos(pitch_along_span), np.zeros_like(pitch_along_span), -np.sin(pitch_along_span)],
+                       axis=-1)
+    leading = wing + 0.35 * WING_CHORD * forward
+    trailing = wing - 0.65 * WING_CHORD * forward
     tip = wing[:, -1, :]
     pitch = DEFLECTION_SCALE * values["wing_tip/alpha_h"]
     yaw = DEFLECTION_SCALE * values["wing_tip/zeta_h"]
@@ -109,7 +119,7 @@ def _scene(time: np.ndarray, signals: list[TimeSignal], wing_points: int, blade_
     for blade in range(2):
         phase = azimuth + blade * math.pi
         radial = np.stack([np.zeros(samples), np.cos(phase), np.sin(phase)], axis=1)
-        flap = DEFLECTION_SCALE * values[f"blade_{blade + 1}/tip_flap"][:, None] * (radius / ROTOR_RADIUS) ** 2
+        flap = BLADE_DEFLECTION_SCALE * values[f"blade_{blade + 1}/tip_flap"][:, None] * (radius / ROTOR_RADIUS) ** 2
         blades[:, blade] = (
             hub[:, None, :]
             + radius[None, :, None] * radial[:, None, :]
@@ -117,11 +127,14 @@ def _scene(time: np.ndarray, signals: list[TimeSignal], wing_points: int, blade_
         )
     return SceneSeries(
         wing_line=wing,
+        wing_leading_edge=leading,
+        wing_trailing_edge=trailing,
         pylon_line=pylon,
         hub=hub,
         hub_orientation=orientation,
         blade_lines=blades,
         deflection_scale=DEFLECTION_SCALE,
+        blade_deflection_scale=BLADE_DEFLECTION_SCALE,
         frame_convention=FRAME_CONVENTION,
     )
 
@@ -154,6 +167,8 @@ def synthetic_recording_data(
         events=events,
         config_toml=CONFIG_TOML,
         metadata=METADATA,
+        start_time_unix_nanoseconds=START_TIME_UNIX_NANOSECONDS,
+        seconds_per_revolution=2.0 * math.pi / ROTOR_SPEED,
     )
 
 

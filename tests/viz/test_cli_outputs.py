@@ -117,8 +117,8 @@ def test_an_interrupted_sweep_writes_what_it_computed(signal_number, code, tmp_p
 
 
 def test_an_interrupted_simulation_leaves_valid_recordings(tmp_path):
-    from viz.mcap_recording import read_mcap
-    from viz.rerun_recording import read_rrd_signals
+    from viz.mcap_reader import read_mcap
+    from viz.rerun_reader import read_rrd_signals
     from viz.viewer import rerun_executable
 
     process = _start(tmp_path, "simulate", "--inflow", "1.0", "--revs", "400", "--steps-per-rev", "32", "--rrd",

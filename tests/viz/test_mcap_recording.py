@@ -13,9 +13,10 @@ import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from tests.viz.conftest import synthetic_recording_data
+from tests.viz.conftest import START_TIME_UNIX_NANOSECONDS, synthetic_recording_data
 from viz.errors import RecordingError
-from viz.mcap_recording import McapRecorder, read_mcap, write_mcap
+from viz.mcap_reader import read_mcap
+from viz.mcap_recording import McapRecorder, write_mcap
 from viz.recording_data import EventKind, RecordingData, TimeSignal, time_to_nanoseconds
 
 
@@ -73,7 +74,7 @@ def test_independent_reader_sees_foxglove_schemas_state_fields_and_attachment(
     assert list(metadata["run"].items()) == list(recording_data.metadata)
     assert state_units["wing_tip/x_h"] == "m" and state_units["flight/inflow_ratio"] == "1"
     states = _decoded(path, "/state")
-    expected_times = time_to_nanoseconds(recording_data.time).tolist()
+    expected_times = (START_TIME_UNIX_NANOSECONDS + time_to_nanoseconds(recording_data.time)).tolist()
     assert [log_time for log_time, _, _ in states] == expected_times
     assert [publish_time for _, publish_time, _ in states] == expected_times
     assert np.array_equal([state.sim_time for _, _, state in states], recording_data.time)
@@ -94,7 +95,7 @@ def test_scene_and_hub_frame_are_float32_rounded_at_every_sample(
     assert len(updates) == recording_data.sample_count
     for sample, (_, _, update) in enumerate(updates):
         entities = {entity.id: entity for entity in update.entities}
-        assert set(entities) == {"wing", "pylon", "hub", "blade_1", "blade_2"}
+        assert set(entities) == {"wing", "wing_surface", "pylon", "nacelle", "hub", "hub_trail", "blade_1", "blade_2"}
         assert all(entity.frame_id == "world" for entity in entities.values())
         assert np.array_equal(_points(entities["wing"].lines[0]), scene.wing_line[sample].astype(np.float32))
         assert np.array_equal(_points(entities["pylon"].lines[0]), scene.pylon_line[sample].astype(np.float32))
@@ -113,7 +114,8 @@ def test_scene_keeps_32_frames_per_revolution_by_default(tmp_path: Path) -> None
     data = synthetic_recording_data(revolutions=2, samples_per_revolution=64)
     path = write_mcap(data, tmp_path / "onset.mcap")
     updates = _decoded(path, "/scene")
-    assert [log_time for log_time, _, _ in updates] == time_to_nanoseconds(data.time[::2]).tolist()
+    assert [log_time for log_time, _, _ in updates] == (
+        START_TIME_UNIX_NANOSECONDS + time_to_nanoseconds(data.time[::2])).tolist()
     assert read_mcap(path).time.size == 128
 
 

@@ -17,7 +17,8 @@ from rerun.chunk import RrdReader
 from tests.viz.conftest import DEFLECTION_SCALE, synthetic_recording_data
 from viz.errors import RecordingError
 from viz.recording_data import EventKind, RecordingData, TimeSignal, time_to_nanoseconds
-from viz.rerun_recording import RrdRecorder, read_rrd_signals, write_rrd
+from viz.rerun_reader import read_rrd_signals
+from viz.rerun_recording import RrdRecorder, write_rrd
 from viz.viewer import rerun_executable
 
 
@@ -114,9 +115,12 @@ def test_signal_views_and_deflection_scale_are_in_the_default_blueprint(
             names.update(name for row in batch.column("ViewBlueprint:display_name").to_pylist() for name in row)
             origins.update(origin for row in batch.column("ViewBlueprint:space_origin").to_pylist() for origin in row)
     assert names == {
-        "Deformed geometry (elastic deflections x10)", "Wing tip translations [m]", "Wing tip rotations [rad]",
-        "Rotor teeter [rad]", "Blade tip deflections [m]", "Blade tip torsion [rad]", "Flight condition [1, rad]",
-        "Other signals [rad]", "Events", "Config TOML", "Scene note",
+        "Whirl: wing and pylon deflections x10, blades x2",
+        "Wing tip translations [m], last 4 rev", "Wing tip rotations [rad], last 4 rev",
+        "Rotor teeter and coning [rad], last 4 rev",
+        "Wing tip translations [m]", "Wing tip rotations [rad]", "Rotor teeter and coning [rad]",
+        "Blade tip deflections [m]", "Blade tip torsion [rad]", "Rotor azimuth [rad]", "Collective pitch [rad]",
+        "Inflow ratio [1]", "Events", "Config TOML", "Scene note",
     }
     assert {"/signals/wing_tip_translations", "/signals/blade_deflections", "/scene", "/events"} <= origins
 
@@ -167,10 +171,10 @@ def test_interrupt_inside_append_keeps_exactly_the_finished_blocks(
         with RrdRecorder(path, recording_data.header) as recorder:
             recorder.append(blocks[0])
 
-            def interrupted_scene(block: object, time_nanoseconds: object) -> int:
+            def interrupted_scene(block: object, first: bool) -> int:
                 raise KeyboardInterrupt
 
-            monkeypatch.setattr(recorder, "_log_scene", interrupted_scene)
+            monkeypatch.setattr(recorder._scene, "log_block", interrupted_scene)
             recorder.append(blocks[1])
     assert _rerun("rrd", "verify", str(path)).returncode == 0
     recorded = read_rrd_signals(path)

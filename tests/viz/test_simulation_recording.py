@@ -11,10 +11,15 @@ from sim.models import build_model
 from sim.rigid_blade_model import RigidBladeModel
 from sim.simulation import SimulationSettings, TipImpulse, simulate
 from sim.time_integration import StopReason
-from viz.mcap_recording import read_mcap, write_mcap
-from viz.rerun_recording import read_rrd_signals, write_rrd
+from viz.mcap_reader import read_mcap
+from viz.mcap_recording import write_mcap
+from viz.rerun_reader import read_rrd_signals
+from viz.rerun_recording import write_rrd
 from viz.simulation_recording import recording_data, simulation_signals
 from viz.viewer import rerun_executable
+
+START = 1_797_501_600_000_000_000
+"""The runs' wall-clock start in these tests (2026-12-17T10:00:00Z)."""
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +44,8 @@ def _check_round_trip(result, recorded):
 
 
 def test_rrd_and_mcap_hold_the_simulated_arrays(run, tmp_path):
-    data = recording_data(run, deflection_scale=20.0, metadata=(("model", "rigid"),))
+    data = recording_data(run, deflection_scale=20.0, blade_deflection_scale=1.0, metadata=(("model", "rigid"),),
+                          start_time_unix_nanoseconds=START)
     rrd = write_rrd(data, tmp_path / "simulation.rrd")
     mcap = write_mcap(data, tmp_path / "simulation.mcap")
     _check_round_trip(run, read_rrd_signals(rrd))
@@ -72,7 +78,8 @@ def test_interrupted_run_still_gives_a_valid_recording(loaded, tmp_path, monkeyp
     assert result.stop_reason is StopReason.INTERRUPTED
     assert 1 < len(result.time) < 5 * 32 + 1
     assert result.events[-1].kind.value == "interrupted"
-    data = recording_data(result, deflection_scale=20.0, metadata=(("model", "rigid"),))
+    data = recording_data(result, deflection_scale=20.0, blade_deflection_scale=1.0, metadata=(("model", "rigid"),),
+                          start_time_unix_nanoseconds=START)
     _check_round_trip(result, read_mcap(write_mcap(data, tmp_path / "cut.mcap")))
     _check_round_trip(result, read_rrd_signals(write_rrd(data, tmp_path / "cut.rrd")))
 
@@ -113,7 +120,8 @@ def test_elastic_model_run_records_tip_deflections_and_torsion(tmp_path):
     equal to the modal coordinates times the mode shapes at the tip (read back from the MCAP file)."""
     model = build_model(load_config().parameters, "elastic")
     result = simulate(model, 1.0, TipImpulse("x_h", 500.0, 0.01), SimulationSettings(1.0, 32))
-    data = recording_data(result, deflection_scale=20.0, metadata=(("model", "elastic"),))
+    data = recording_data(result, deflection_scale=20.0, blade_deflection_scale=1.0, metadata=(("model", "elastic"),),
+                          start_time_unix_nanoseconds=START)
     recorded = read_mcap(write_mcap(data, tmp_path / "elastic.mcap"))
     units = {s.path: s.unit for s in recorded.signals}
     assert units["blade_1/tip_flap"] == "m" and units["blade_2/tip_torsion"] == "rad"

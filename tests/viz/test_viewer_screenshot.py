@@ -15,7 +15,8 @@ from PIL import Image
 from tests.viz.conftest import synthetic_recording_data
 from viz import viewer
 from viz.errors import RecordingError
-from viz.rerun_recording import BLADE_COLOURS, WING_COLOUR, write_rrd
+from viz.rerun_recording import write_rrd
+from viz.rerun_scene import BLADE_COLOURS, WING_COLOUR
 
 LAVAPIPE = viewer.find_lavapipe_manifest()
 WINDOW_SIZE = (960, 540)

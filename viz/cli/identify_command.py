@@ -97,9 +97,9 @@ def run(arguments) -> int:
         raise WhirlflutterError(f"--order {arguments.order}: must be a positive integer")
     path = Path(arguments.file)
     if path.suffix == ".mcap":
-        from viz.mcap_recording import read_mcap as reader
+        from viz.mcap_reader import read_mcap as reader
     elif path.suffix == ".rrd":
-        from viz.rerun_recording import read_rrd_signals as reader
+        from viz.rerun_reader import read_rrd_signals as reader
     else:
         raise WhirlflutterError(f"{path}: give a .mcap or .rrd recording")
     if not path.is_file():

@@ -4,8 +4,9 @@ Every ``whirl`` command that writes files declares them first (``OutputFiles(tar
 place is checked at once, before anything is computed (a file where a directory should be, a directory that cannot
 be created, an unwritable directory, an existing file without ``--force``), so a long run never dies at the end
 with its results lost. The directories the command needs are created then, and removed again if the command writes
-nothing. At the end the command stages each file's content (bytes, text, or a writer that fills a temporary path)
-and :meth:`OutputFiles.commit` renames all of them into place; if any staging or renaming fails, every temporary
+nothing. At the end the command stages each file's content (bytes, text, or a writer that fills a temporary path;
+a streaming writer fills its :meth:`OutputFiles.temporary_path` while the command computes) and
+:meth:`OutputFiles.commit` renames all of them into place; if any staging or renaming fails, every temporary
 file is removed and no target is touched. One overwrite rule for every command: an existing target is replaced only
 with ``--force``.
 """
@@ -100,6 +101,12 @@ class OutputFiles:
 
     def stage_text(self, name: str, content: str) -> None:
         self._pending_file(name).temporary.write_text(content, encoding="utf-8")
+
+    def temporary_path(self, name: str) -> Path:
+        """The staged temporary path of ``name``, for a writer that streams into it while the command computes
+        (the recordings of ``whirl simulate``); :meth:`commit` renames it into place with the others, and an
+        abandoned command removes it."""
+        return self._pending_file(name).temporary
 
     def stage_with(self, name: str, writer: Callable[[Path], object]) -> None:
         """Stage a file that ``writer(temporary_path)`` writes itself (recordings, numpy archives)."""

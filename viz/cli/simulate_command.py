@@ -1,5 +1,12 @@
 """``whirl simulate``: a what-if nonlinear time simulation from the windmill trim, written as simulation.npz and, on
-request, Rerun (.rrd) and MCAP recordings."""
+request, Rerun (.rrd) and MCAP recordings (with a Foxglove layout for the MCAP topics).
+
+The recordings are streamed while the simulation marches (``sim.simulation_blocks``): each block of samples goes
+into the staged temporary files at once, so memory does not grow with the run and an interrupted run leaves valid
+recordings of what it computed. They carry the Floquet prediction along the run (a sweep over a ramp's range, or
+one analysis at a constant inflow ratio) and the damping identified from the response as it runs
+(``sim.response_monitor``).
+"""
 
 from __future__ import annotations
 
@@ -11,7 +18,12 @@ from sim.config import load_config
 from sim.errors import WhirlflutterError
 from sim.models import MODEL_NAMES, build_model
 from viz.cli.console import EXIT_INTERRUPTED, report_caveats, step_progress_printer
+from viz.cli.interruption import deferred_interruptions
 from viz.cli.outputs import OutputFiles
+
+RAMP_SWEEP_POINTS = 13
+"""Floquet analyses along a ramp's range for the prediction (critical values refined by root finding)."""
+WHIRLFLUTTER_VERSION = "0.1.0"
 
 
 def add_parser(commands) -> None:
@@ -20,15 +32,20 @@ def add_parser(commands) -> None:
     simulate.add_argument("--model", default="rigid", choices=MODEL_NAMES)
     simulate.add_argument("--inflow", type=float, help="inflow ratio V/(Omega R) (the start of a ramp otherwise)")
     simulate.add_argument("--perturb", default="mode:c",
-                          help="mode:LABEL[:AMP] | impulse:DOF:IMPULSE:DURATION | chirp:DOF:AMP:F0:F1 | ramp:START:STOP")
+                          help="mode:LABEL[:AMP] | impulse:DOF:IMPULSE:DURATION | chirp:DOF:AMP:F0:F1 | "
+                               "ramp:START:STOP[:RAMP_REVS] (then held at STOP)")
     simulate.add_argument("--revs", type=float, default=20.0, help="revolutions to simulate")
     simulate.add_argument("--steps-per-rev", type=int, default=64)
     simulate.add_argument("--translation-limit", type=float, default=1.0, help="amplitude limit [m]")
     simulate.add_argument("--rotation-limit", type=float, default=0.5, help="amplitude limit [rad]")
-    simulate.add_argument("--deflection-scale", type=float, default=20.0, help="scale of deflections in the 3-D scene")
+    simulate.add_argument("--deflection-scale", type=float, default=20.0,
+                          help="display factor of the wing and pylon deflections in the 3-D scene")
+    simulate.add_argument("--blade-deflection-scale", type=float, default=1.0,
+                          help="display factor of the blade and teeter deflections in the 3-D scene")
     simulate.add_argument("--out", default="whirl-out", help="output directory")
     simulate.add_argument("--rrd", action="store_true", help="write simulation.rrd (Rerun)")
-    simulate.add_argument("--mcap", action="store_true", help="write simulation.mcap (Foxglove)")
+    simulate.add_argument("--mcap", action="store_true",
+                          help="write simulation.mcap (Foxglove) and simulation.foxglove-layout.json")
     simulate.add_argument("--force", action="store_true", help="overwrite existing files")
     simulate.add_argument("--change", action="append", default=[], metavar="REV:table.key=value",
                           help="what-if parameter change at a revolution, e.g. 10:wing.torsion_stiffness_factor=0.8")
@@ -48,13 +65,14 @@ def parse_perturbation(text: str):
             return TipImpulse(fields[0], float(fields[1]), float(fields[2]))
         if kind == "chirp" and len(fields) == 4:
             return TipChirp(fields[0], float(fields[1]), float(fields[2]), float(fields[3]))
-        if kind == "ramp" and len(fields) == 2:
-            return InflowRamp(float(fields[0]), float(fields[1]))
+        if kind == "ramp" and len(fields) in (2, 3):
+            return InflowRamp(float(fields[0]), float(fields[1]), float(fields[2]) if len(fields) == 3 else None)
     except ValueError:
         pass
     raise WhirlflutterError(
         f"--perturb {text!r}: use mode:LABEL[:AMPLITUDE], impulse:DOF:IMPULSE:DURATION (N s or N m s, s), "
-        "chirp:DOF:AMPLITUDE:START_PER_REV:END_PER_REV or ramp:START:STOP (inflow ratios)"
+        "chirp:DOF:AMPLITUDE:START_PER_REV:END_PER_REV or ramp:START:STOP[:RAMP_REVOLUTIONS] (inflow ratios; "
+        "held at STOP after RAMP_REVOLUTIONS)"
     )
 
 
@@ -82,14 +100,16 @@ def parse_change(text: str):
 def run(arguments) -> int:
     import numpy as np
 
-    from sim.simulation import InflowRamp, SimulationSettings, changed_parameters, simulate
+    from sim.simulation import InflowRamp, ModePerturbation, SimulationSettings, changed_parameters, simulate
 
     loaded = load_config(arguments.config)
     perturbation = parse_perturbation(arguments.perturb)
     if arguments.inflow is None and not isinstance(perturbation, InflowRamp):
         raise WhirlflutterError("--inflow is required unless --perturb is a ramp")
-    if arguments.deflection_scale <= 0:
-        raise WhirlflutterError(f"--deflection-scale {arguments.deflection_scale:g}: must be positive")
+    for option, value in (("--deflection-scale", arguments.deflection_scale),
+                          ("--blade-deflection-scale", arguments.blade_deflection_scale)):
+        if not value > 0:
+            raise WhirlflutterError(f"{option} {value:g}: must be positive (1 = true scale)")
     settings = SimulationSettings(revolutions=arguments.revs, steps_per_revolution=arguments.steps_per_rev,
                                   translation_limit=arguments.translation_limit, rotation_limit=arguments.rotation_limit)
     changes = tuple(parse_change(text) for text in arguments.change)
@@ -105,19 +125,41 @@ def run(arguments) -> int:
         targets["rrd"] = out / "simulation.rrd"
     if arguments.mcap:
         targets["mcap"] = out / "simulation.mcap"
+        targets["layout"] = out / "simulation.foxglove-layout.json"
+    inflow = arguments.inflow if arguments.inflow is not None else perturbation.start
     with OutputFiles(targets, force=arguments.force) as outputs:
-        critical = None
+        critical, prediction = None, None
+        always = (perturbation.label,) if isinstance(perturbation, ModePerturbation) else ()
         if isinstance(perturbation, InflowRamp):
+            from sim.onset_prediction import prediction_from_sweep
             from sim.sweep import floquet_sweep
 
-            sweep = floquet_sweep(model, np.linspace(perturbation.start, perturbation.stop, 9))
+            sweep = floquet_sweep(model, np.linspace(perturbation.start, perturbation.stop, RAMP_SWEEP_POINTS))
             critical = {c.label: c.inflow_ratio for c in sweep.critical if c.inflow_ratio is not None}
+            prediction = prediction_from_sweep(model, sweep, always=always)
+        elif arguments.rrd or arguments.mcap:
+            from sim.onset_prediction import prediction_at
+
+            prediction = prediction_at(model, inflow, always=always)
+        recordings = None
+        if arguments.rrd or arguments.mcap:
+            recordings = _StreamedRecordings(outputs, arguments, prediction, settings, perturbation,
+                                             loaded.merged_toml)
         start = time.perf_counter()
-        result = simulate(model, arguments.inflow if arguments.inflow is not None else perturbation.start, perturbation,
-                          settings, changes=changes, config_toml=loaded.merged_toml,
-                          progress=step_progress_printer("simulate"), critical_inflow_ratios=critical)
+        try:
+            result = simulate(model, inflow, perturbation, settings, changes=changes, config_toml=loaded.merged_toml,
+                              progress=step_progress_printer("simulate"), critical_inflow_ratios=critical,
+                              on_block=None if recordings is None else recordings.on_block)
+        except BaseException:
+            if recordings is not None:
+                recordings.abandon()
+            raise
         elapsed = time.perf_counter() - start
-        _stage_recordings(outputs, result, arguments)
+        from viz.simulation_files import write_simulation_npz
+
+        outputs.stage_with("npz", lambda path: write_simulation_npz(result, path, force=True))
+        if recordings is not None:
+            recordings.close(result)
         written = outputs.commit()
     revolutions = result.revolution[-1]
     print(f"{model.name}-blade simulation: {revolutions:.2f} revolutions in {elapsed:.2f} s "
@@ -131,22 +173,76 @@ def run(arguments) -> int:
     return 0 if result.complete else EXIT_INTERRUPTED
 
 
-def _stage_recordings(outputs: OutputFiles, result, arguments) -> None:
-    from viz.simulation_files import write_simulation_npz
+class _StreamedRecordings:
+    """The .rrd and .mcap of a running simulation, streamed into the staged temporary files: opened with the first
+    block (which brings the trim), appended block by block with signals held back (``deferred_interruptions``), and
+    closed with the run's final metadata."""
 
-    outputs.stage_with("npz", lambda path: write_simulation_npz(result, path, force=True))
-    if "rrd" not in outputs.targets and "mcap" not in outputs.targets:
-        return
-    from viz.mcap_recording import write_mcap
-    from viz.rerun_recording import write_rrd
-    from viz.simulation_recording import recording_data
+    def __init__(self, outputs: OutputFiles, arguments, prediction, settings, perturbation, config_toml: str) -> None:
+        self._outputs = outputs
+        self._config_toml = config_toml
+        self._arguments = arguments
+        self._prediction = prediction
+        self._settings = settings
+        self._perturbation = perturbation
+        self._recorders = []
+        self._blocks = None
+        self._analysis = None
+        self._start_time = time.time_ns()
 
-    metadata = (("model", result.model_name), ("inflow_ratio", f"{result.inflow_ratio[0]:.6g}"),
-                ("perturbation", arguments.perturb), ("stop_reason", result.stop_reason.value),
-                ("complete", "true" if result.complete else "false"),
-                ("changes", "; ".join(arguments.change)), ("solver", result.solver), ("whirlflutter", "0.1.0"))
-    data = recording_data(result, deflection_scale=arguments.deflection_scale, metadata=metadata)
-    if "rrd" in outputs.targets:
-        outputs.stage_with("rrd", lambda path: write_rrd(data, path, force=True))
-    if "mcap" in outputs.targets:
-        outputs.stage_with("mcap", lambda path: write_mcap(data, path, force=True))
+    def _open(self, block) -> None:
+        import numpy as np
+
+        from sim.response_monitor import ResponseMonitor
+        from sim.simulation import InflowRamp, TipChirp, TipImpulse
+        from viz.mcap_recording import McapRecorder
+        from viz.rerun_recording import RrdRecorder
+        from viz.simulation_analysis import SimulationAnalysisSeries, analysis_specs
+        from viz.simulation_recording import SimulationRecordingBlocks, seconds_per_revolution
+
+        arguments, trim = self._arguments, block.trim
+        metadata = (("model", trim.model.name), ("inflow_ratio", f"{block.inflow_ratio[0]:.6g}"),
+                    ("perturbation", arguments.perturb), ("changes", "; ".join(arguments.change)),
+                    ("whirlflutter", WHIRLFLUTTER_VERSION))
+        step = 2.0 * np.pi / trim.model.parameters.rotor.rotational_speed / self._settings.steps_per_revolution
+        monitor = ResponseMonitor(self._prediction, trim, step * self._settings.record_every,
+                                  self._settings.translation_limit, self._settings.rotation_limit)
+        self._analysis = SimulationAnalysisSeries(self._prediction, monitor, seconds_per_revolution(trim.model))
+        self._blocks = SimulationRecordingBlocks(
+            trim, excitation=isinstance(self._perturbation, (TipImpulse, TipChirp)),
+            varying_inflow=isinstance(self._perturbation, InflowRamp), deflection_scale=arguments.deflection_scale,
+            blade_deflection_scale=arguments.blade_deflection_scale, config_toml=self._config_toml,
+            metadata=metadata, start_time_unix_nanoseconds=self._start_time,
+            analysis_specs=analysis_specs(self._prediction))
+        header = self._blocks.header
+        if "rrd" in self._outputs.targets:
+            self._recorders.append(RrdRecorder(self._outputs.temporary_path("rrd"), header, force=True))
+        if "mcap" in self._outputs.targets:
+            self._recorders.append(McapRecorder(self._outputs.temporary_path("mcap"), header, force=True))
+            from viz.foxglove_layout import foxglove_layout_json
+
+            self._outputs.stage_text("layout", foxglove_layout_json(header))
+
+    def on_block(self, block) -> None:
+        with deferred_interruptions():
+            if self._blocks is None:
+                self._open(block)
+            recording_block = self._blocks.block(block, self._analysis.points(block))
+            for recorder in self._recorders:
+                recorder.append(recording_block)
+
+    def close(self, result) -> None:
+        final = (("stop_reason", result.stop_reason.value), ("complete", "true" if result.complete else "false"),
+                 ("solver", result.solver))
+        with deferred_interruptions():
+            for recorder in self._recorders:
+                recorder.close(final)
+
+    def abandon(self) -> None:
+        """Finish the recorders after a failure, so that none leaves a file of its own behind (the staged files
+        are removed with the command's outputs)."""
+        for recorder in self._recorders:
+            try:
+                recorder.close()
+            except Exception as error:  # the command fails anyway; say why the recording could not be finished
+                print(f"whirl: the partial recording {recorder.path} could not be finished: {error}")
