@@ -8,6 +8,8 @@ so it is the damping at the centre for a damping that varies linearly). Windows 
 Reliability: a window whose ln F(tau) curve is not a straight line (residual rms above
 ``maximum_residual_rms``) holds more than one mode near the analysis frequency, or forced response, or the mode at
 the noise floor; its estimate is marked unreliable (Bousman & Winkler 1981 read the same from the curve's shape).
+So is a window whose damped frequency (from the phase slope) lies more than ``maximum_frequency_offset`` (relative)
+from the analysis frequency: the block coefficient then follows another, stronger mode within the main lobe.
 
 :class:`SlidingMovingBlock` takes the record piece by piece (streaming) and keeps only the last window of samples,
 so memory does not grow with the record; :func:`sliding_moving_block` analyses a whole record the same way.
@@ -30,17 +32,20 @@ from ident.signal_checks import check_positive_finite, check_sampling_interval
 class SlidingWindowParameters:
     """Settings of the sliding analysis: ``window_duration`` [s] of each analysed window (the moving block inside
     it is half of it, the classic choice), ``hop`` [s] between window starts, the block ``window`` and the
-    ``maximum_residual_rms`` of ln F for a reliable estimate."""
+    ``maximum_residual_rms`` of ln F and the ``maximum_frequency_offset`` (relative) of the damped frequency from the
+    analysis frequency for a reliable estimate."""
 
     window_duration: float
     hop: float
     window: BlockWindow = BlockWindow.HANN
     maximum_residual_rms: float = 0.05
+    maximum_frequency_offset: float = 0.05
 
     def __post_init__(self) -> None:
         check_positive_finite(self.window_duration, "window_duration")
         check_positive_finite(self.hop, "hop")
         check_positive_finite(self.maximum_residual_rms, "maximum_residual_rms")
+        check_positive_finite(self.maximum_frequency_offset, "maximum_frequency_offset")
 
 
 @dataclass(frozen=True)
@@ -114,6 +119,7 @@ class SlidingMovingBlock:
             damping_ratio=result.damping_ratio,
             residual_rms=result.residual_rms,
             reliable=bool(result.residual_rms <= self.parameters.maximum_residual_rms
+                          and abs(result.angular_frequency - omega) <= self.parameters.maximum_frequency_offset * omega
                           and math.isfinite(result.decay_rate)),
         )
 

@@ -8,9 +8,9 @@ which separates the wing modes of the baseline), one every ``HOP_REVOLUTIONS``. 
 ln F line) are reported, each at its window centre, as Re(s)/Omega = -sigma/Omega and the damped frequency per rev.
 The prediction only chooses where to look (coordinate and frequency); the damping comes from the response alone.
 
-Growth: for each dominant coordinate, g = ln(a / a_limit) with a half the peak-to-peak perturbation over the last
-``ENVELOPE_REVOLUTIONS`` revolutions and a_limit the run's amplitude limit for its unit (so g = 0 is where the run
-stops); a straight line of slope 2 pi Re(s)/Omega per revolution where one mode dominates. Reported every
+Growth: for each dominant coordinate, g = ln(a / a_limit) with a = sqrt(2) times the rms of the perturbation about
+its mean over the last ``ENVELOPE_REVOLUTIONS`` revolutions (the amplitude of a sinusoid; unlike a peak it changes
+smoothly from sample to sample) and a_limit the run's amplitude limit for its unit (g = 0 near where the run stops); a straight line of slope 2 pi Re(s)/Omega per revolution where one mode dominates. Reported every
 ``ENVELOPE_SAMPLES_PER_REVOLUTION``-th of a revolution.
 """
 
@@ -124,7 +124,7 @@ class ResponseMonitor:
                     continue
                 end = self._recent.shape[0] - (block.sample_count - local)
                 window = self._recent[end - self._envelope_samples + 1:end + 1]
-                amplitude = 0.5 * (window.max(axis=0) - window.min(axis=0))
+                amplitude = np.sqrt(2.0) * window.std(axis=0)
                 ratio = np.log(np.maximum(amplitude, 1e-300) / self._limits)
                 growth.extend(GrowthSample(name, float(block.time[local]), float(value))
                               for name, value in zip(self._channel_names, ratio))

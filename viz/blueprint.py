@@ -15,8 +15,9 @@ note (frame convention, display factors). Right, three rows:
 
 A view is made only for data the recording has: no empty and no all-zero panels (the writer leaves out signals
 that are zero throughout, such as the excitation of an unforced run). Legends sit at the top left, away from the
-newest data at the right. The time panel is expanded on ``sim_time``; a ramp also has the timeline
-``inflow_ratio_x1e4``, which puts the inflow ratio on the x axis when selected.
+newest data at the right; the damping view starts in the y range the recording proposes (centred on zero, where the
+modes cross). The time panel is collapsed to its bar (more room for the views) on ``sim_time``; a ramp also has the
+timeline ``inflow_ratio_x1e4``, which puts the inflow ratio on the x axis when selected.
 """
 
 from __future__ import annotations
@@ -34,6 +35,12 @@ FOLLOWED_GROUPS = (rerun_layout.WING_TIP_TRANSLATIONS, rerun_layout.WING_TIP_ROT
 FOLLOW_INFLOW_STEPS = 100
 """On the inflow-ratio timeline the follow views span 0.01 in lambda."""
 LEGEND = rrb.PlotLegend(rrb.Corner2D.LeftTop, visible=True)
+ANALYSIS_LEGEND = rrb.PlotLegend(rrb.Corner2D.RightBottom, visible=True)
+"""The analysis views keep their legends bottom right: their data lie around zero (damping), rise to the top right
+(growth) or sit high (frequencies), and the corner below the newest damping values is empty."""
+EYE_POSITION_PER_SCENE_SIZE = (-1.6, 1.1, 0.8)
+"""The 3-D view looks from ahead, outboard and above the hub (world frame: x aft, y outboard, z up), a three-quarter
+front view in which the rotor disc, the nacelle and the wing planform all show."""
 
 
 def _follow_ranges(header: RecordingHeader) -> list[rrb.VisibleTimeRange]:
@@ -67,7 +74,7 @@ def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
     follow_views = [
         rrb.TimeSeriesView(
             origin=group.entity,
-            name=f"{group.title} [{_units(header, members)}], last {FOLLOW_REVOLUTIONS:g} rev",
+            name=f"{group.short_title} [{_units(header, members)}], last {FOLLOW_REVOLUTIONS:g} rev",
             plot_legend=LEGEND,
             time_ranges=_follow_ranges(header),
         )
@@ -80,10 +87,12 @@ def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
     analysis_units = {}
     for spec in header.analysis:
         analysis_units.setdefault(spec.view, set()).add(spec.unit)
+    ranges = {view_range.view: view_range for view_range in header.analysis_ranges}
     analysis_views = {
-        view.key: rrb.TimeSeriesView(origin=view.entity,
-                                     name=f"{view.title} [{', '.join(sorted(analysis_units[view.key]))}]",
-                                     plot_legend=LEGEND)
+        view.key: rrb.TimeSeriesView(
+            origin=view.entity, name=f"{view.title} [{', '.join(sorted(analysis_units[view.key]))}]",
+            plot_legend=ANALYSIS_LEGEND,
+            axis_y=rrb.ScalarAxis(range=(ranges[view.key].low, ranges[view.key].high)) if view.key in ranges else None)
         for view in rerun_layout.ANALYSIS_VIEWS if view.key in analysis_units
     }
     rows = [rrb.Horizontal(*follow_views)]
@@ -94,8 +103,11 @@ def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
     if "frequency" in analysis_views:
         bottom.append(analysis_views["frequency"])
     rows.append(rrb.Horizontal(*bottom))
+    size = header.scene_size
     geometry = rrb.Spatial3DView(
         origin=rerun_layout.SCENE_ROOT,
+        eye_controls=rrb.EyeControls3D(position=[size * factor for factor in EYE_POSITION_PER_SCENE_SIZE],
+                                       look_target=[0.0, -0.3 * size, -0.1 * size], eye_up=[0.0, 0.0, 1.0]),
         name=(f"Whirl: wing and pylon deflections x{header.deflection_scale:g}, "
               f"blades x{header.blade_deflection_scale:g}"),
     )
@@ -110,7 +122,7 @@ def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
             rrb.Vertical(*rows),
             column_shares=[2.0, 3.0],
         ),
-        rrb.TimePanel(state="expanded", timeline=rerun_layout.SIM_TIME_TIMELINE, play_state="paused"),
+        rrb.TimePanel(state="collapsed", timeline=rerun_layout.SIM_TIME_TIMELINE, play_state="paused"),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
         collapse_panels=False,

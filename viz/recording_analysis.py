@@ -86,6 +86,20 @@ class AnalysisSeries:
     values: np.ndarray
 
 
+@dataclass(frozen=True)
+class AnalysisViewRange:
+    """The y range [``low``, ``high``] in which a view of derived series starts (the producer knows where the
+    interesting values lie: the damping view centred on zero, where the modes cross)."""
+
+    view: str
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.low) and np.isfinite(self.high) and self.low < self.high):
+            raise RecordingError(f"view range of {self.view!r} is [{self.low}, {self.high}]: give finite low < high")
+
+
 def check_analysis_specs(specs: object) -> tuple[AnalysisSpec, ...]:
     """``specs`` if it is a tuple of AnalysisSpec with distinct paths; RecordingError otherwise."""
     if not isinstance(specs, tuple) or not all(isinstance(spec, AnalysisSpec) for spec in specs):

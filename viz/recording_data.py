@@ -36,7 +36,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from viz.errors import RecordingError
-from viz.recording_analysis import AnalysisPoints, AnalysisSeries, AnalysisSpec, check_analysis_specs
+from viz.recording_analysis import (
+    AnalysisPoints,
+    AnalysisSeries,
+    AnalysisSpec,
+    AnalysisViewRange,
+    check_analysis_specs,
+)
 from viz.recording_checks import (
     NANOSECONDS_PER_SECOND,
     SIGNAL_PATH_PATTERN,
@@ -396,8 +402,10 @@ class RecordingHeader:
     metadata: tuple[tuple[str, str], ...]
     start_time_unix_nanoseconds: int
     seconds_per_revolution: float
+    scene_size: float
     analysis: tuple[AnalysisSpec, ...] = ()
     parameter_timeline: ParameterTimeline | None = None
+    analysis_ranges: tuple[AnalysisViewRange, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.application_id, str) or APPLICATION_ID_PATTERN.fullmatch(self.application_id) is None:
@@ -415,7 +423,11 @@ class RecordingHeader:
             check_display_factor(getattr(self, name), f"header {name}")
         check_start_time(self.start_time_unix_nanoseconds)
         check_display_factor(self.seconds_per_revolution, "header seconds_per_revolution")
+        check_display_factor(self.scene_size, "header scene_size")
         check_analysis_specs(self.analysis)
+        if not isinstance(self.analysis_ranges, tuple) or not all(
+                isinstance(view_range, AnalysisViewRange) for view_range in self.analysis_ranges):
+            raise RecordingError("header analysis_ranges must be a tuple of AnalysisViewRange")
         if self.parameter_timeline is not None:
             if not isinstance(self.parameter_timeline, ParameterTimeline):
                 raise RecordingError("header parameter_timeline must be a ParameterTimeline or None")
@@ -539,7 +551,8 @@ class RecordingData:
     time: (T,) [s], strictly increasing, t >= 0; revolution: (T,) cumulative rotor revolutions [rev];
     config_toml: the run's configuration file text; metadata: (key, value) pairs such as model, inflow ratio,
     package versions; start_time_unix_nanoseconds: the run's wall-clock start; seconds_per_revolution: the rotor's
-    period [s] (the viewer's follow-the-cursor views span a few of them); analysis_specs and analysis: the
+    period [s] (the viewer's follow-the-cursor views span a few of them); scene_size: a length [m] that sets the 3-D
+    camera's distance (the rotor radius); analysis_specs and analysis: the
     derived series and their points over the whole run (``viz.recording_analysis``); parameter_timeline: a second
     timeline from a signal (see :class:`ParameterTimeline`), or None.
     """
@@ -554,6 +567,7 @@ class RecordingData:
     metadata: tuple[tuple[str, str], ...]
     start_time_unix_nanoseconds: int
     seconds_per_revolution: float
+    scene_size: float
     analysis_specs: tuple[AnalysisSpec, ...] = ()
     analysis: tuple[AnalysisPoints, ...] = ()
     parameter_timeline: ParameterTimeline | None = None
@@ -574,6 +588,7 @@ class RecordingData:
             metadata=self.metadata,
             start_time_unix_nanoseconds=self.start_time_unix_nanoseconds,
             seconds_per_revolution=self.seconds_per_revolution,
+            scene_size=self.scene_size,
             analysis=self.analysis_specs,
             parameter_timeline=self.parameter_timeline,
         )

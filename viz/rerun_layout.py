@@ -66,23 +66,24 @@ class SignalGroup:
 
     key: str
     title: str
+    short_title: str
 
     @property
     def entity(self) -> str:
         return f"{SIGNALS_ROOT}/{self.key}"
 
 
-WING_TIP_TRANSLATIONS = SignalGroup("wing_tip_translations", "Wing tip translations")
-WING_TIP_ROTATIONS = SignalGroup("wing_tip_rotations", "Wing tip rotations")
-ROTOR_FLAP = SignalGroup("rotor_flap", "Rotor teeter and coning")
-BLADE_ANGLES = SignalGroup("blade_angles", "Blade flap and lag angles")
-BLADE_DEFLECTIONS = SignalGroup("blade_deflections", "Blade tip deflections")
-BLADE_TORSION = SignalGroup("blade_torsion", "Blade tip torsion")
-ROTOR_AZIMUTH = SignalGroup("rotor_azimuth", "Rotor azimuth")
-COLLECTIVE = SignalGroup("collective", "Collective pitch")
-INFLOW_RATIO = SignalGroup("inflow_ratio", "Inflow ratio")
-EXCITATION = SignalGroup("excitation", "Wing-tip excitation")
-OTHER_SIGNALS = SignalGroup("other_signals", "Other signals")
+WING_TIP_TRANSLATIONS = SignalGroup("wing_tip_translations", "Wing tip translations", "Wing tip")
+WING_TIP_ROTATIONS = SignalGroup("wing_tip_rotations", "Wing tip rotations", "Wing tip")
+ROTOR_FLAP = SignalGroup("rotor_flap", "Rotor teeter and coning", "Teeter, coning")
+BLADE_ANGLES = SignalGroup("blade_angles", "Blade flap and lag angles", "Blade angles")
+BLADE_DEFLECTIONS = SignalGroup("blade_deflections", "Blade tip deflections", "Blade tips")
+BLADE_TORSION = SignalGroup("blade_torsion", "Blade tip torsion", "Blade torsion")
+ROTOR_AZIMUTH = SignalGroup("rotor_azimuth", "Rotor azimuth", "Azimuth")
+COLLECTIVE = SignalGroup("collective", "Collective pitch", "Collective")
+INFLOW_RATIO = SignalGroup("inflow_ratio", "Inflow ratio", "Inflow ratio")
+EXCITATION = SignalGroup("excitation", "Wing-tip excitation", "Excitation")
+OTHER_SIGNALS = SignalGroup("other_signals", "Other signals", "Other")
 SIGNAL_GROUPS = (
     WING_TIP_TRANSLATIONS, WING_TIP_ROTATIONS, ROTOR_FLAP, BLADE_ANGLES, BLADE_DEFLECTIONS, BLADE_TORSION,
     ROTOR_AZIMUTH, COLLECTIVE, INFLOW_RATIO, EXCITATION, OTHER_SIGNALS,
@@ -149,9 +150,9 @@ class AnalysisView:
         return f"{ANALYSIS_ROOT}/{self.key}"
 
 
-DAMPING_VIEW = AnalysisView("damping", "Damping Re(s)/Omega: Floquet (lines), identified (points), critical (x)")
-FREQUENCY_VIEW = AnalysisView("frequency", "Frequency: Floquet (lines), identified (points)")
-GROWTH_VIEW = AnalysisView("growth", "Growth ln(amplitude / amplitude limit)")
+DAMPING_VIEW = AnalysisView("damping", "Damping Re(s)/Omega")
+FREQUENCY_VIEW = AnalysisView("frequency", "Frequency")
+GROWTH_VIEW = AnalysisView("growth", "Growth ln(amplitude / limit)")
 ANALYSIS_VIEWS = (DAMPING_VIEW, FREQUENCY_VIEW, GROWTH_VIEW)
 
 

@@ -38,7 +38,7 @@ BLADE_COLOURS = ((230, 120, 20), (40, 160, 70), (180, 60, 160), (200, 40, 40))
 AIRFRAME_RADIUS_UI_POINTS = 4.0
 BLADE_RADIUS_UI_POINTS = 3.0
 TRAIL_RADIUS_UI_POINTS = 2.0
-HUB_AXIS_LENGTH_PER_BLADE_RADIUS = 0.4
+HUB_AXIS_LENGTH_PER_BLADE_RADIUS = 0.25
 TRAIL_REVOLUTIONS = 2.0
 """The hub's orbit is drawn over this many revolutions before each frame (a whirl at 0.5/rev closes in two)."""
 TRAIL_POINTS_PER_REVOLUTION = 16
@@ -116,7 +116,7 @@ class RerunSceneWriter:
         """Styles of the line strips and the wing surface's triangles (before any frame)."""
         stream, header = self._stream, self._header
         stream.log(layout.AIRFRAME_ENTITY, rr.LineStrips3D.from_fields(
-            colors=[WING_COLOUR, PYLON_COLOUR], labels=["wing elastic axis", "pylon"],
+            colors=[WING_COLOUR, PYLON_COLOUR],
             radii=[rr.Radius.ui_points(AIRFRAME_RADIUS_UI_POINTS)] * 2), static=True)
         stream.log(layout.WING_SURFACE_ENTITY, rr.Mesh3D.from_fields(
             triangle_indices=wing_surface_triangles(header.scene_shape.wing_points),
@@ -127,7 +127,7 @@ class RerunSceneWriter:
             labels=[f"blade {blade + 1}" for blade in blades],
             radii=[rr.Radius.ui_points(BLADE_RADIUS_UI_POINTS)] * len(blades)), static=True)
         stream.log(layout.HUB_TRAIL_ENTITY, rr.LineStrips3D.from_fields(
-            colors=[TRAIL_COLOUR], labels=[f"hub orbit, last {TRAIL_REVOLUTIONS:g} rev"],
+            colors=[TRAIL_COLOUR],
             radii=[rr.Radius.ui_points(TRAIL_RADIUS_UI_POINTS)]), static=True)
 
     def _log_drawings(self, block: RecordingBlock) -> None:

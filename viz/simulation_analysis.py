@@ -21,7 +21,7 @@ import numpy as np
 from sim.onset_prediction import OnsetPrediction
 from sim.response_monitor import MonitorUpdate, ResponseMonitor
 from sim.simulation_blocks import SimulationBlock
-from viz.recording_analysis import AnalysisPoints, AnalysisSpec, SeriesStyle
+from viz.recording_analysis import AnalysisPoints, AnalysisSpec, AnalysisViewRange, SeriesStyle
 
 PREDICTION_SAMPLES_PER_REVOLUTION = 8
 RATE_UNIT = "1/rev"
@@ -31,26 +31,40 @@ def analysis_specs(prediction: OnsetPrediction) -> tuple[AnalysisSpec, ...]:
     """The derived series of a run with this prediction (see the module docstring)."""
     specs = []
     for mode in prediction.modes:
-        critical = ("" if mode.critical_inflow_ratio is None
-                    else f", critical lambda {mode.critical_inflow_ratio:.4f} ({mode.instability_kind})")
         specs += [
-            AnalysisSpec(f"damping/floquet/{mode.label}", RATE_UNIT, f"{mode.label} {mode.name}: Floquet{critical}",
-                         SeriesStyle.LINE),
-            AnalysisSpec(f"damping/identified/{mode.label}", RATE_UNIT,
-                         f"{mode.label}: identified on {mode.channel} (moving block)", SeriesStyle.POINTS),
+            AnalysisSpec(f"damping/floquet/{mode.label}", RATE_UNIT, f"{mode.label} Floquet", SeriesStyle.LINE),
+            AnalysisSpec(f"damping/identified/{mode.label}", RATE_UNIT, f"{mode.label} identified ({mode.channel})",
+                         SeriesStyle.POINTS),
         ]
         if mode.critical_inflow_ratio is not None:
             specs.append(AnalysisSpec(f"damping/critical/{mode.label}", RATE_UNIT,
-                                      f"{mode.label}: Floquet zero crossing", SeriesStyle.POINTS))
+                                      f"{mode.label} critical, lambda {mode.critical_inflow_ratio:.4f}",
+                                      SeriesStyle.POINTS))
     for mode in prediction.modes:
         specs += [
-            AnalysisSpec(f"frequency/floquet/{mode.label}", RATE_UNIT, f"{mode.label}: Floquet", SeriesStyle.LINE),
-            AnalysisSpec(f"frequency/identified/{mode.label}", RATE_UNIT, f"{mode.label}: identified on "
-                         f"{mode.channel}", SeriesStyle.POINTS),
+            AnalysisSpec(f"frequency/floquet/{mode.label}", RATE_UNIT, f"{mode.label} Floquet", SeriesStyle.LINE),
+            AnalysisSpec(f"frequency/identified/{mode.label}", RATE_UNIT, f"{mode.label} identified",
+                         SeriesStyle.POINTS),
         ]
     for channel in dict.fromkeys(mode.channel for mode in prediction.modes):
-        specs.append(AnalysisSpec(f"growth/{channel}", "-", f"{channel}: ln(amplitude / limit)", SeriesStyle.LINE))
+        specs.append(AnalysisSpec(f"growth/{channel}", "-", channel, SeriesStyle.LINE))
     return tuple(specs)
+
+
+DAMPING_RANGE_MARGIN = 1.3
+SHOWN_DAMPING_FLOOR = -0.1
+"""The damping view's initial y range is +-1.3 times the largest |Re(s)/Omega| of the predictions above -0.1/rev
+(at least +-0.01): centred on zero, where the modes cross; a heavily damped start (the torsion mode before its
+split) is off the view rather than squeezing the crossing into a line."""
+
+
+def analysis_view_ranges(prediction: OnsetPrediction) -> tuple[AnalysisViewRange, ...]:
+    """The initial y range of the damping view (see ``DAMPING_RANGE_MARGIN``)."""
+    values = np.concatenate([mode.real_part_per_rev[np.isfinite(mode.real_part_per_rev)]
+                             for mode in prediction.modes] or [np.zeros(0)])
+    near = np.abs(values[values >= SHOWN_DAMPING_FLOOR])
+    half = max(0.01, DAMPING_RANGE_MARGIN * float(near.max()) if near.size else 0.01)
+    return (AnalysisViewRange("damping", -half, half),)
 
 
 class SimulationAnalysisSeries:

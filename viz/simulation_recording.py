@@ -21,7 +21,7 @@ from sim.simulation import EventType, SimulationResult
 from sim.simulation_blocks import SimulationBlock
 from sim.trim import TrimResult
 from viz import rerun_layout
-from viz.recording_analysis import AnalysisPoints, AnalysisSpec
+from viz.recording_analysis import AnalysisPoints, AnalysisSpec, AnalysisViewRange
 from viz.recording_data import (
     EventKind,
     EventRecord,
@@ -129,7 +129,8 @@ class SimulationRecordingBlocks:
 
     def __init__(self, trim: TrimResult, *, excitation: bool, varying_inflow: bool, deflection_scale: float,
                  blade_deflection_scale: float, config_toml: str, metadata: tuple[tuple[str, str], ...],
-                 start_time_unix_nanoseconds: int, analysis_specs: tuple[AnalysisSpec, ...] = ()) -> None:
+                 start_time_unix_nanoseconds: int, analysis_specs: tuple[AnalysisSpec, ...] = (),
+                 analysis_ranges: tuple[AnalysisViewRange, ...] = ()) -> None:
         self.trim = trim
         self.excitation = excitation
         self.deflection_scale = float(deflection_scale)
@@ -145,8 +146,9 @@ class SimulationRecordingBlocks:
             deflection_scale=self.deflection_scale, blade_deflection_scale=self.blade_deflection_scale,
             frame_convention=FRAME_CONVENTION, config_toml=config_toml, metadata=metadata,
             start_time_unix_nanoseconds=start_time_unix_nanoseconds,
-            seconds_per_revolution=seconds_per_revolution(model), analysis=analysis_specs,
-            parameter_timeline=_parameter_timeline(varying_inflow),
+            seconds_per_revolution=seconds_per_revolution(model), scene_size=model.parameters.rotor.radius,
+            analysis=analysis_specs,
+            parameter_timeline=_parameter_timeline(varying_inflow), analysis_ranges=analysis_ranges,
         )
 
     def block(self, block: SimulationBlock, analysis: tuple[AnalysisPoints, ...] = ()) -> RecordingBlock:
@@ -179,5 +181,6 @@ def recording_data(result: SimulationResult, *, deflection_scale: float, blade_d
         metadata=metadata,
         start_time_unix_nanoseconds=start_time_unix_nanoseconds,
         seconds_per_revolution=seconds_per_revolution(result.trim.model),
+        scene_size=result.trim.model.parameters.rotor.radius,
         parameter_timeline=_parameter_timeline(bool(np.ptp(result.inflow_ratio) > 0.0)),
     )

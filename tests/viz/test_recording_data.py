@@ -181,3 +181,17 @@ def test_synthetic_data_is_deterministic() -> None:
     first, second = synthetic_recording_data(), synthetic_recording_data()
     assert all(np.array_equal(a.values, b.values) for a, b in zip(first.signals, second.signals, strict=True))
     assert np.array_equal(first.scene.blade_lines, second.scene.blade_lines)
+
+
+@pytest.mark.parametrize("samples_per_revolution", [32, 64, 96])
+def test_scene_frames_are_evenly_spaced_when_revolutions_are_not_exact_multiples(samples_per_revolution) -> None:
+    """Revolutions computed from time as a simulation does (t = k h, rev = t Omega / 2 pi) and jittered by 1e-12
+    land on either side of the slot boundaries k/32; every slot still gets exactly one frame, evenly spaced."""
+    omega = 40.0
+    step = 2.0 * np.pi / omega / samples_per_revolution
+    revolution = np.arange(10 * samples_per_revolution + 1) * step * omega / (2.0 * np.pi)
+    jitter = 1e-12 * np.where(np.arange(revolution.size) % 3 == 0, -1.0, 1.0)
+    for values in (revolution, revolution + jitter):
+        frames, _ = scene_frame_indices(values, 32, None)
+        assert np.array_equal(np.diff(frames), np.full(frames.size - 1, samples_per_revolution // 32))
+        assert frames.size == 10 * 32 + 1

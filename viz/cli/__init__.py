@@ -13,6 +13,7 @@ import sys
 from ident.errors import IdentificationError
 from sim.errors import WhirlflutterError
 from viz.cli import (
+    animate_command,
     compare_command,
     crosscheck_command,
     identify_command,
@@ -25,7 +26,7 @@ from viz.cli.console import EXIT_INTERRUPTED, ArgumentParser, note
 from viz.cli.interruption import InterruptionMonitor
 
 COMMANDS = (sweep_command, simulate_command, crosscheck_command, identify_command, study_command, compare_command,
-            view_command)
+            view_command, animate_command)
 ELASTIC_NOTE = compare_command.ELASTIC_NOTE
 
 

@@ -197,7 +197,7 @@ class _StreamedRecordings:
         from sim.simulation import InflowRamp, TipChirp, TipImpulse
         from viz.mcap_recording import McapRecorder
         from viz.rerun_recording import RrdRecorder
-        from viz.simulation_analysis import SimulationAnalysisSeries, analysis_specs
+        from viz.simulation_analysis import SimulationAnalysisSeries, analysis_specs, analysis_view_ranges
         from viz.simulation_recording import SimulationRecordingBlocks, seconds_per_revolution
 
         arguments, trim = self._arguments, block.trim
@@ -213,7 +213,7 @@ class _StreamedRecordings:
             varying_inflow=isinstance(self._perturbation, InflowRamp), deflection_scale=arguments.deflection_scale,
             blade_deflection_scale=arguments.blade_deflection_scale, config_toml=self._config_toml,
             metadata=metadata, start_time_unix_nanoseconds=self._start_time,
-            analysis_specs=analysis_specs(self._prediction))
+            analysis_specs=analysis_specs(self._prediction), analysis_ranges=analysis_view_ranges(self._prediction))
         header = self._blocks.header
         if "rrd" in self._outputs.targets:
             self._recorders.append(RrdRecorder(self._outputs.temporary_path("rrd"), header, force=True))
