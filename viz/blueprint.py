@@ -38,9 +38,7 @@ LEGEND = rrb.PlotLegend(rrb.Corner2D.LeftTop, visible=True)
 ANALYSIS_LEGEND = rrb.PlotLegend(rrb.Corner2D.RightBottom, visible=True)
 """The analysis views keep their legends bottom right: their data lie around zero (damping), rise to the top right
 (growth) or sit high (frequencies), and the corner below the newest damping values is empty."""
-EYE_POSITION_PER_SCENE_SIZE = (-1.6, 1.1, 0.8)
-"""The 3-D view looks from ahead, outboard and above the hub (world frame: x aft, y outboard, z up), a three-quarter
-front view in which the rotor disc, the nacelle and the wing planform all show."""
+
 
 
 def _follow_ranges(header: RecordingHeader) -> list[rrb.VisibleTimeRange]:
@@ -103,11 +101,8 @@ def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
     if "frequency" in analysis_views:
         bottom.append(analysis_views["frequency"])
     rows.append(rrb.Horizontal(*bottom))
-    size = header.scene_size
     geometry = rrb.Spatial3DView(
         origin=rerun_layout.SCENE_ROOT,
-        eye_controls=rrb.EyeControls3D(position=[size * factor for factor in EYE_POSITION_PER_SCENE_SIZE],
-                                       look_target=[0.0, -0.3 * size, -0.1 * size], eye_up=[0.0, 0.0, 1.0]),
         name=(f"Whirl: wing and pylon deflections x{header.deflection_scale:g}, "
               f"blades x{header.blade_deflection_scale:g}"),
     )

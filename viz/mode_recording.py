@@ -45,5 +45,4 @@ def mode_recording_data(animation: ModeAnimation, *, deflection_scale: float, bl
         metadata=metadata,
         start_time_unix_nanoseconds=start_time_unix_nanoseconds,
         seconds_per_revolution=seconds_per_revolution(model),
-        scene_size=model.parameters.rotor.radius,
     )

@@ -402,7 +402,6 @@ class RecordingHeader:
     metadata: tuple[tuple[str, str], ...]
     start_time_unix_nanoseconds: int
     seconds_per_revolution: float
-    scene_size: float
     analysis: tuple[AnalysisSpec, ...] = ()
     parameter_timeline: ParameterTimeline | None = None
     analysis_ranges: tuple[AnalysisViewRange, ...] = ()
@@ -423,7 +422,6 @@ class RecordingHeader:
             check_display_factor(getattr(self, name), f"header {name}")
         check_start_time(self.start_time_unix_nanoseconds)
         check_display_factor(self.seconds_per_revolution, "header seconds_per_revolution")
-        check_display_factor(self.scene_size, "header scene_size")
         check_analysis_specs(self.analysis)
         if not isinstance(self.analysis_ranges, tuple) or not all(
                 isinstance(view_range, AnalysisViewRange) for view_range in self.analysis_ranges):
@@ -551,8 +549,7 @@ class RecordingData:
     time: (T,) [s], strictly increasing, t >= 0; revolution: (T,) cumulative rotor revolutions [rev];
     config_toml: the run's configuration file text; metadata: (key, value) pairs such as model, inflow ratio,
     package versions; start_time_unix_nanoseconds: the run's wall-clock start; seconds_per_revolution: the rotor's
-    period [s] (the viewer's follow-the-cursor views span a few of them); scene_size: a length [m] that sets the 3-D
-    camera's distance (the rotor radius); analysis_specs and analysis: the
+    period [s] (the viewer's follow-the-cursor views span a few of them); analysis_specs and analysis: the
     derived series and their points over the whole run (``viz.recording_analysis``); parameter_timeline: a second
     timeline from a signal (see :class:`ParameterTimeline`), or None.
     """
@@ -567,7 +564,6 @@ class RecordingData:
     metadata: tuple[tuple[str, str], ...]
     start_time_unix_nanoseconds: int
     seconds_per_revolution: float
-    scene_size: float
     analysis_specs: tuple[AnalysisSpec, ...] = ()
     analysis: tuple[AnalysisPoints, ...] = ()
     parameter_timeline: ParameterTimeline | None = None
@@ -588,7 +584,6 @@ class RecordingData:
             metadata=self.metadata,
             start_time_unix_nanoseconds=self.start_time_unix_nanoseconds,
             seconds_per_revolution=self.seconds_per_revolution,
-            scene_size=self.scene_size,
             analysis=self.analysis_specs,
             parameter_timeline=self.parameter_timeline,
         )

@@ -146,8 +146,7 @@ class SimulationRecordingBlocks:
             deflection_scale=self.deflection_scale, blade_deflection_scale=self.blade_deflection_scale,
             frame_convention=FRAME_CONVENTION, config_toml=config_toml, metadata=metadata,
             start_time_unix_nanoseconds=start_time_unix_nanoseconds,
-            seconds_per_revolution=seconds_per_revolution(model), scene_size=model.parameters.rotor.radius,
-            analysis=analysis_specs,
+            seconds_per_revolution=seconds_per_revolution(model), analysis=analysis_specs,
             parameter_timeline=_parameter_timeline(varying_inflow), analysis_ranges=analysis_ranges,
         )
 
@@ -181,6 +180,5 @@ def recording_data(result: SimulationResult, *, deflection_scale: float, blade_d
         metadata=metadata,
         start_time_unix_nanoseconds=start_time_unix_nanoseconds,
         seconds_per_revolution=seconds_per_revolution(result.trim.model),
-        scene_size=result.trim.model.parameters.rotor.radius,
         parameter_timeline=_parameter_timeline(bool(np.ptp(result.inflow_ratio) > 0.0)),
     )

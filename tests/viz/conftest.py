@@ -169,7 +169,6 @@ def synthetic_recording_data(
         metadata=METADATA,
         start_time_unix_nanoseconds=START_TIME_UNIX_NANOSECONDS,
         seconds_per_revolution=2.0 * math.pi / ROTOR_SPEED,
-        scene_size=ROTOR_RADIUS,
     )
 
 
