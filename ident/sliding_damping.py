@@ -38,7 +38,7 @@ class SlidingWindowParameters:
     window_duration: float
     hop: float
     window: BlockWindow = BlockWindow.HANN
-    maximum_residual_rms: float = 0.05
+    maximum_residual_rms: float = 0.03
     maximum_frequency_offset: float = 0.05
 
     def __post_init__(self) -> None:

@@ -21,9 +21,9 @@ from sim.mode_labels import dominant_coordinate
 from sim.sweep import EXCLUDED_FROM_CRITICAL, SweepResult, analyze_by_continuation
 from sim.stability import StabilityResult
 
-SHOWN_REAL_PART_PER_REV = -0.05
-"""Modes whose Re(s)/Omega exceeds this somewhere in the run are shown (the blade modes, near -0.1 and below, are
-not: they would set the scale of the damping view and squeeze the crossing of the wing modes into a line)."""
+SHOWN_REAL_PART_PER_REV = -0.02
+"""Modes whose Re(s)/Omega exceeds this somewhere in the run are shown (the blade modes near -0.1 and the well
+damped wing modes are not: they would crowd the damping view and its legend, and set its scale)."""
 NEVER_SHOWN = (*EXCLUDED_FROM_CRITICAL, "rotor_speed", "wing_axial")
 """Neutral or non-oscillating rotor modes (nothing to measure or to cross), and the wing's extension (11.6/rev on
 the baseline, stiff and uncoupled from the whirl: it would set the scale of the frequency view)."""

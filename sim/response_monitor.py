@@ -10,7 +10,8 @@ The prediction only chooses where to look (coordinate and frequency); the dampin
 
 Growth: for each dominant coordinate, g = ln(a / a_limit) with a = sqrt(2) times the rms of the perturbation about
 its mean over the last ``ENVELOPE_REVOLUTIONS`` revolutions (the amplitude of a sinusoid; unlike a peak it changes
-smoothly from sample to sample) and a_limit the run's amplitude limit for its unit (g = 0 near where the run stops); a straight line of slope 2 pi Re(s)/Omega per revolution where one mode dominates. Reported every
+smoothly from sample to sample) and a_limit the run's amplitude limit for its unit (g = 0 near where the run
+stops); a straight line of slope 2 pi Re(s)/Omega per revolution where one mode dominates. Reported every
 ``ENVELOPE_SAMPLES_PER_REVOLUTION``-th of a revolution.
 """
 

@@ -35,9 +35,14 @@ FOLLOWED_GROUPS = (rerun_layout.WING_TIP_TRANSLATIONS, rerun_layout.WING_TIP_ROT
 FOLLOW_INFLOW_STEPS = 100
 """On the inflow-ratio timeline the follow views span 0.01 in lambda."""
 LEGEND = rrb.PlotLegend(rrb.Corner2D.LeftTop, visible=True)
-ANALYSIS_LEGEND = rrb.PlotLegend(rrb.Corner2D.RightBottom, visible=True)
-"""The analysis views keep their legends bottom right: their data lie around zero (damping), rise to the top right
-(growth) or sit high (frequencies), and the corner below the newest damping values is empty."""
+ANALYSIS_LEGENDS = {
+    "damping": rrb.PlotLegend(rrb.Corner2D.LeftTop, visible=True),
+    "frequency": rrb.PlotLegend(rrb.Corner2D.RightTop, visible=True),
+    "growth": rrb.PlotLegend(rrb.Corner2D.LeftBottom, visible=True),
+}
+"""Legend corners of the analysis views, in the corner their initial y range leaves empty
+(``viz.simulation_analysis.analysis_view_ranges``): the damping's upper left (before the crossings), above the highest
+frequency, below the start of the growth."""
 
 
 
@@ -89,7 +94,7 @@ def default_blueprint(header: RecordingHeader) -> rrb.Blueprint:
     analysis_views = {
         view.key: rrb.TimeSeriesView(
             origin=view.entity, name=f"{view.title} [{', '.join(sorted(analysis_units[view.key]))}]",
-            plot_legend=ANALYSIS_LEGEND,
+            plot_legend=ANALYSIS_LEGENDS[view.key],
             axis_y=rrb.ScalarAxis(range=(ranges[view.key].low, ranges[view.key].high)) if view.key in ranges else None)
         for view in rerun_layout.ANALYSIS_VIEWS if view.key in analysis_units
     }

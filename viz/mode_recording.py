@@ -18,7 +18,8 @@ from viz.simulation_recording import (
 
 def mode_description(animation: ModeAnimation) -> str:
     mode = animation.mode
-    kind = "real multiplier (divergence when unstable)" if mode.real_multiplier else "complex pair (flutter when unstable)"
+    kind = ("real multiplier (divergence when unstable)" if mode.real_multiplier
+            else "complex pair (flutter when unstable)")
     return (f"mode {mode.label} ({mode.name}) at inflow ratio {animation.analysis.inflow_ratio:.4g}: "
             f"{mode.frequency_per_rev:.4f}/rev, Re(s)/Omega {mode.real_part_per_rev:+.5f}, damping ratio "
             f"{mode.damping_ratio:.4f}, {kind}; growth {'removed' if animation.growth_removed else 'shown'}, largest "

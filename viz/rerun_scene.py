@@ -37,7 +37,7 @@ TRAIL_COLOUR = (220, 30, 60)
 BLADE_COLOURS = ((230, 120, 20), (40, 160, 70), (180, 60, 160), (200, 40, 40))
 AIRFRAME_RADIUS_UI_POINTS = 4.0
 BLADE_RADIUS_UI_POINTS = 3.0
-TRAIL_RADIUS_UI_POINTS = 2.0
+TRAIL_RADIUS_UI_POINTS = 3.0
 HUB_AXIS_LENGTH_PER_BLADE_RADIUS = 0.25
 TRAIL_REVOLUTIONS = 2.0
 """The hub's orbit is drawn over this many revolutions before each frame (a whirl at 0.5/rev closes in two)."""

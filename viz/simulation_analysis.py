@@ -51,20 +51,33 @@ def analysis_specs(prediction: OnsetPrediction) -> tuple[AnalysisSpec, ...]:
     return tuple(specs)
 
 
-DAMPING_RANGE_MARGIN = 1.3
-SHOWN_DAMPING_FLOOR = -0.1
-"""The damping view's initial y range is +-1.3 times the largest |Re(s)/Omega| of the predictions above -0.1/rev
-(at least +-0.01): centred on zero, where the modes cross; a heavily damped start (the torsion mode before its
-split) is off the view rather than squeezing the crossing into a line."""
+DAMPING_RANGE_BELOW = 1.3
+DAMPING_RANGE_ABOVE = 2.6
+"""The damping view's initial y range runs from -1.3 M to +2.6 M, M the largest |Re(s)/Omega| the predictions
+reach at the end of the run or above zero (at least 0.01): zero, where the modes cross, in the lower half, a heavily
+damped start (the torsion mode before its split) off the view rather than squeezing the crossing into a line, and
+the upper left, empty before the crossings, left to the legend."""
+FREQUENCY_RANGE_ABOVE = 1.7
+"""The frequency view runs from 0 to 1.7 times the highest predicted frequency: the band above the modes holds the
+legend (top right)."""
+GROWTH_RANGE = (-12.0, 1.0)
+"""ln(amplitude / limit) from -12 (6e-6 of the limit) to 1 (the limit at 0): the growth rises from the bottom left,
+which the legend leaves to the start of the run."""
 
 
 def analysis_view_ranges(prediction: OnsetPrediction) -> tuple[AnalysisViewRange, ...]:
-    """The initial y range of the damping view (see ``DAMPING_RANGE_MARGIN``)."""
-    values = np.concatenate([mode.real_part_per_rev[np.isfinite(mode.real_part_per_rev)]
-                             for mode in prediction.modes] or [np.zeros(0)])
-    near = np.abs(values[values >= SHOWN_DAMPING_FLOOR])
-    half = max(0.01, DAMPING_RANGE_MARGIN * float(near.max()) if near.size else 0.01)
-    return (AnalysisViewRange("damping", -half, half),)
+    """The initial y ranges of the damping, frequency and growth views (see the constants above)."""
+    reached = [0.01]
+    for mode in prediction.modes:
+        values = mode.real_part_per_rev[np.isfinite(mode.real_part_per_rev)]
+        if values.size:
+            reached += [abs(float(values[-1])), float(values.max())]
+    scale = max(reached)
+    frequencies = np.concatenate([mode.frequency_per_rev[np.isfinite(mode.frequency_per_rev)]
+                                  for mode in prediction.modes] or [np.ones(1)])
+    return (AnalysisViewRange("damping", -DAMPING_RANGE_BELOW * scale, DAMPING_RANGE_ABOVE * scale),
+            AnalysisViewRange("frequency", 0.0, FREQUENCY_RANGE_ABOVE * max(float(frequencies.max()), 0.1)),
+            AnalysisViewRange("growth", *GROWTH_RANGE))
 
 
 class SimulationAnalysisSeries:

@@ -70,7 +70,7 @@ def test_the_prediction_interpolates_the_sweep_and_shows_the_modes_near_zero(mod
     sweep = floquet_sweep(model, np.linspace(1.1, 1.3, 5), refine_critical=False)
     prediction = prediction_from_sweep(model, sweep, always=("beta1",))
     labels = [mode.label for mode in prediction.modes]
-    assert set(labels) == {"b", "c", "t", "beta1"}
+    assert set(labels) == {"c", "t", "beta1"}
     for curve in sweep.modes:
         if curve.label in labels:
             mode = prediction.mode(curve.label)
@@ -80,7 +80,7 @@ def test_the_prediction_interpolates_the_sweep_and_shows_the_modes_near_zero(mod
         else:
             assert np.nanmax(curve.real_part_per_rev) <= SHOWN_REAL_PART_PER_REV or curve.label in (
                 "rotor_azimuth", "rotor_speed", "wing_axial")
-    assert [prediction.mode(label).channel for label in ("b", "c", "t", "beta1")] == ["z_h", "x_h", "alpha_h", "teeter"]
+    assert [prediction.mode(label).channel for label in ("c", "t", "beta1")] == ["x_h", "alpha_h", "teeter"]
 
 
 def test_periodic_interpolation_is_exact_for_a_trigonometric_polynomial():
