@@ -179,7 +179,7 @@ def test_mcap_has_real_start_times_schemas_and_a_layout_of_its_topics(ramp_run: 
     assert first["/state"][0] == recorded.start_time_unix_nanoseconds
     layout = json.loads((ramp_run / "simulation.foxglove-layout.json").read_text())
     paths = [item["value"] for panel in layout["configById"].values() for item in panel.get("paths", [])]
-    assert len(paths) > 20
+    assert len(paths) >= 20  # 8 signals in three follow plots, Floquet, identified and critical series of c and t
     for message_path in paths:
         topic, _, fields = message_path.partition(".")
         assert topic in topics, message_path
