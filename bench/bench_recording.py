@@ -3,7 +3,7 @@ test: prints measured figures).
 
 Case: 200 revolutions at 64 samples per revolution (12 800 samples), 30 signals, 2 blades x 11 points and 11 wing
 points, the deterministic synthetic data of ``tests/viz/conftest.py``. Each format is written ``--repeats`` times
-to a fresh file, in one block and streamed in blocks of 64 samples (as ``whirl simulate`` writes); the medians of
+to a fresh file, in one block and streamed in blocks of 256 samples (as ``whirl simulate`` writes); the medians of
 write time and read-back time are printed with the file size, for the default scene rate (32 frames per
 revolution) and for the scene at every sample.
 
@@ -22,18 +22,20 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from sim.simulation_blocks import DEFAULT_BLOCK_SAMPLES  # noqa: E402
 from tests.viz.conftest import synthetic_recording_data  # noqa: E402
 from viz.mcap_reader import read_mcap  # noqa: E402
-from viz.mcap_recording import write_mcap  # noqa: E402
+from viz.mcap_recording import McapRecorder, write_mcap  # noqa: E402
 from viz.recording_data import DEFAULT_SCENE_FRAMES_PER_REVOLUTION, RecordingData  # noqa: E402
 from viz.rerun_reader import read_rrd_signals  # noqa: E402
-from viz.rerun_recording import write_rrd  # noqa: E402
+from viz.rerun_recording import RrdRecorder, write_rrd  # noqa: E402
 
 REVOLUTIONS = 200
 SAMPLES_PER_REVOLUTION = 64
 EXTRA_SIGNALS = 14
 """16 standard signals + 14 blade modal coordinates = 30 signals."""
-STREAM_BLOCK_SAMPLES = 64
+STREAM_BLOCK_SAMPLES = DEFAULT_BLOCK_SAMPLES
+"""The block size ``whirl simulate`` streams with (``sim.simulation_blocks``)."""
 
 
 @dataclass(frozen=True)

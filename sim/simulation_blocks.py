@@ -14,8 +14,9 @@ from typing import Callable
 
 import numpy as np
 
-DEFAULT_BLOCK_SAMPLES = 64
-"""Samples per block: two revolutions at 32 steps per revolution, one at 64."""
+DEFAULT_BLOCK_SAMPLES = 256
+"""Samples per block: eight revolutions at 32 steps per revolution. Each block becomes one chunk per entity in a
+.rrd; blocks of 64 samples made the file 40 % larger and its writing 3.6 times slower (bench/bench_recording.py)."""
 
 
 @dataclass(frozen=True, eq=False)

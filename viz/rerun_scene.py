@@ -16,7 +16,9 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
+from rerun.components import LineStrip3DBatch
 
 from viz import rerun_layout as layout
 from viz.recording_data import (
@@ -63,6 +65,14 @@ def shaft_quaternions(start: np.ndarray, end: np.ndarray) -> np.ndarray:
     opposite = w < 1e-9
     quaternion[opposite] = (1.0, 0.0, 0.0, 0.0)
     return quaternion / np.linalg.norm(quaternion, axis=1, keepdims=True)
+
+
+def line_strips(points: np.ndarray, lengths: np.ndarray) -> pa.Array:
+    """Line strips as one Arrow array: ``points`` (M, 3) one strip after the other, ``lengths`` the points of each
+    (built directly: rerun converts a list of strips one strip at a time, which dominated the write time)."""
+    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int32)
+    inner = pa.FixedSizeListArray.from_arrays(pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1)), 3)
+    return pa.ListArray.from_arrays(pa.array(offsets), inner).cast(LineStrip3DBatch._ARROW_DATATYPE)
 
 
 def wing_surface_triangles(wing_points: int) -> np.ndarray:
@@ -157,23 +167,27 @@ class RerunSceneWriter:
         indexes = self._indexes(time_nanoseconds[frames], block.revolution[frames], frames)
         stream = self._stream
         count = int(frames.size)
-        airframe = [strip for frame in frames for strip in (scene.wing_line[frame], scene.pylon_line[frame])]
+        wing_points = scene.wing_line.shape[1]
+        airframe = np.concatenate([scene.wing_line[frames], scene.pylon_line[frames]], axis=1).reshape(-1, 3)
         stream.send_columns(layout.AIRFRAME_ENTITY, indexes=indexes, columns=rr.LineStrips3D.columns(
-            strips=airframe).partition(np.full(count, 2)))
+            strips=line_strips(airframe, np.tile([wing_points, 2], count))).partition(np.full(count, 2)))
         surface = np.concatenate([scene.wing_leading_edge[frames], scene.wing_trailing_edge[frames]], axis=1)
         stream.send_columns(layout.WING_SURFACE_ENTITY, indexes=indexes, columns=rr.Mesh3D.columns(
             vertex_positions=surface.reshape(-1, 3)).partition(np.full(count, surface.shape[1])))
         blade_count = scene.shape.blade_count
+        blade_points = scene.blade_lines.shape[2]
         stream.send_columns(layout.BLADES_ENTITY, indexes=indexes, columns=rr.LineStrips3D.columns(
-            strips=scene.blade_lines[frames].reshape(count * blade_count, -1, 3)
+            strips=line_strips(scene.blade_lines[frames].reshape(-1, 3), np.full(count * blade_count, blade_points))
         ).partition(np.full(count, blade_count)))
         stream.send_columns(layout.HUB_FRAME_ENTITY, indexes=indexes, columns=rr.Transform3D.columns(
             translation=scene.hub[frames], quaternion=scene.hub_orientation[frames]))
         tip, hub = scene.pylon_line[frames, 0], scene.pylon_line[frames, 1]
         stream.send_columns(layout.NACELLE_ENTITY, indexes=indexes, columns=rr.Transform3D.columns(
             translation=tip, quaternion=shaft_quaternions(tip, hub)))
+        trails = self._trails(block.revolution[frames], scene.hub[frames])
         stream.send_columns(layout.HUB_TRAIL_ENTITY, indexes=indexes, columns=rr.LineStrips3D.columns(
-            strips=self._trails(block.revolution[frames], scene.hub[frames])).partition(np.ones(count, dtype=int)))
+            strips=line_strips(np.concatenate(trails), np.array([len(trail) for trail in trails]))
+        ).partition(np.ones(count, dtype=int)))
         frame_times = time_nanoseconds[frames]
         for part, values in zip(SCENE_DIGEST_ENTITIES, (
             np.concatenate([scene.wing_line[frames], scene.pylon_line[frames]], axis=1), surface,
@@ -185,7 +199,5 @@ class RerunSceneWriter:
 
     def _trails(self, revolution: np.ndarray, hub: np.ndarray) -> list[np.ndarray]:
         """Per frame, the hub's orbit over the last ``TRAIL_REVOLUTIONS`` revolutions up to the frame."""
-        strips = []
-        for frame_revolution, position in zip(revolution, hub):
-            strips.append(np.array([point for point in self.trail.points(float(frame_revolution), position)]))
-        return strips
+        return [np.array(self.trail.points(float(frame_revolution), position))
+                for frame_revolution, position in zip(revolution, hub)]
