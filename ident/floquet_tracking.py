@@ -24,12 +24,15 @@ the two modes exchange their character, is followed by character; a wide one by 
 A track is a tuple of one or two mode indices: one for a complex pair or a lone real multiplier, two for the two
 real multipliers of a split pair (a complex pair whose multipliers met on the real axis, at k/2 per rev, and split
 into two real ones: the "1/rev divergence" when they are positive). A track with two members is assigned member by
-member. A track of one complex member that lands on a real multiplier while a second real multiplier of the same sign
-is left without a track takes it as its second member, the split, when the pair's mean exponent real part is that of
+member. A track of one complex member that lands on a real multiplier has split (a complex pair cannot become one
+real multiplier): it takes a second real multiplier of the same sign, assigned together with every other track's
+mode (a neighbouring mode of similar multiplier does not take it), when the pair's mean exponent real part is that of
 the previous complex pair within ``split_scale`` per rev (the trace of the pair's 2 x 2 block, the sum of the
 exponents, is continuous through the split while the multipliers themselves move apart like the square root of the
-distance from it). A track of two members that finds only one mode (the two real multipliers met again
-and became a complex pair) continues with that one.
+distance from it); where two tracks could claim the same multipliers, the better mean continues. A track of two
+members that finds only one mode, complex (the two real multipliers met again and became a complex pair), continues
+with that one; one that keeps one real member takes a real multiplier left over within ``SPLIT_BRANCH_MOVE`` of its
+other member.
 """
 
 from __future__ import annotations
@@ -51,6 +54,9 @@ DEFAULT_CHARACTER_WEIGHT = 4.0
 DEFAULT_SPLIT_SCALE = 0.05
 """Largest difference (per rev) between the mean exponent real part of a split pair and that of the complex pair it
 came from."""
+SPLIT_BRANCH_MOVE = 0.25
+"""Largest move (per rev) of a split pair's second real multiplier in one step for which a left-over real multiplier
+is taken as it."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -164,25 +170,58 @@ def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
     row_cost = cost[[i for _, i in rows]] if rows else np.zeros((0, current.count))
     if track_cost is not None and rows:
         row_cost = row_cost + track_cost[[t for t, _ in rows]]
-    # the second member of a split pair may find no mode of its own (the pair merged into a complex one): it has a
-    # private "no mode" column costing as much as a mode twice as far as the farthest admissible split partner and of
-    # another shape and character
-    seconds = [r for r, (t, i) in enumerate(rows) if len(tracks[t]) == 2 and i == tracks[t][1]]
     unmatched_cost = (2.0 * split_scale / multiplier_scale) ** 2 + shape_weight + character_weight
-    padding = np.full((len(rows), len(seconds)), np.inf)
-    for column, r in enumerate(seconds):
-        padding[r, column] = unmatched_cost
-    padded = np.concatenate([row_cost, padding], axis=1)
-    finite = np.where(np.isfinite(padded), padded, 1e300)
-    assigned_rows, assigned_columns = linear_sum_assignment(finite)
-    members: list[list[int]] = [[] for _ in tracks]
-    summed = [0.0 for _ in tracks]
-    for row, column in zip(assigned_rows, assigned_columns):
-        if column >= current.count:
-            continue  # a second member without a mode: the pair merged
-        track = rows[row][0]
-        members[track].append(int(column))
-        summed[track] += float(row_cost[row, column])
+    seconds = [r for r, (t, i) in enumerate(rows) if len(tracks[t]) == 2 and i == tracks[t][1]]
+    members, summed = _assign(rows, row_cost, seconds, unmatched_cost, len(tracks), current.count)
+    real = current.is_real
+    log_radius = np.log(np.abs(current.multipliers)) / (2.0 * math.pi)  # exponent real part T / (2 pi): per rev
+    previous_log_radius = np.log(np.abs(previous.multipliers)) / (2.0 * math.pi)
+
+    def split_partners(t: int, first: int) -> np.ndarray:
+        """Whether each mode can be the second real multiplier of track t's complex pair split onto ``first``:
+        real, of the same sign, and the pair's mean exponent real part that of the complex pair."""
+        same_sign = np.sign(current.multipliers.real) == np.sign(current.multipliers[first].real)
+        mismatch = np.abs(0.5 * (log_radius + log_radius[first]) - previous_log_radius[tracks[t][0]])
+        admissible = real & same_sign & (mismatch <= split_scale)
+        admissible[first] = False
+        return admissible
+
+    # A complex pair cannot become one real multiplier: a track whose complex member landed on a real one has split,
+    # and its second real multiplier is assigned together with every other track's mode (not only taken when left
+    # over, where a neighbouring track of similar multiplier may have taken it). The first member stays where it
+    # landed; the second may find none (the split seen from a point where the other branch is not yet real).
+    # Two tracks may claim one real multiplier (a neighbour of similar multiplier that landed on the other branch):
+    # the claims are taken in the order of how well the pair's mean exponent real part continues the complex pair's
+    # (the trace of the pair's block is continuous through a split), and a claim that overlaps an accepted one is not
+    # a split.
+    claims = []
+    for t, track in enumerate(tracks):
+        if len(track) != 1 or previous.is_real[track[0]] or len(members[t]) != 1 or not real[members[t][0]]:
+            continue
+        first = members[t][0]
+        partners = split_partners(t, first)
+        if partners.any():
+            mismatch = np.abs(0.5 * (log_radius + log_radius[first]) - previous_log_radius[track[0]])
+            claims.append((float(mismatch[partners].min()), t, first, partners))
+    splitting, claimed = [], np.zeros(current.count, dtype=bool)
+    for _, t, first, partners in sorted(claims, key=lambda claim: claim[:2]):
+        if not claimed[first] and not (partners & claimed).any():
+            splitting.append(t)
+            claimed[first] = True
+            claimed |= partners
+    if splitting:
+        forced_cost = row_cost.copy()
+        extra_rows, extra_cost = [], []
+        for t in splitting:
+            first = members[t][0]
+            row = rows.index((t, tracks[t][0]))
+            forced_cost[row] = np.where(np.arange(current.count) == first, row_cost[row], np.inf)
+            extra_rows.append((t, tracks[t][0]))
+            extra_cost.append(np.where(split_partners(t, first), row_cost[row], np.inf))
+        split_rows = rows + extra_rows
+        split_cost = np.vstack([forced_cost, np.array(extra_cost)])
+        split_seconds = seconds + list(range(len(rows), len(split_rows)))
+        members, summed = _assign(split_rows, split_cost, split_seconds, unmatched_cost, len(tracks), current.count)
 
     def cost_of(t: int, i: int, b: int) -> float:
         return float(cost[i, b] + (0.0 if track_cost is None else track_cost[t, b]))
@@ -200,25 +239,32 @@ def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
                     - cost_of(u, other[0], b))
             best = min(best, float(swap))
         margin.append(best)
-    real = current.is_real
     for t, track in enumerate(tracks):  # two members that are not both real cannot be a split pair: keep the better
         if len(members[t]) == 2 and not (real[members[t][0]] and real[members[t][1]]):
             keep = min(members[t], key=lambda column: min(cost_of(t, i, column) for i in track))
             members[t] = [keep]
     taken = {column for member in members for column in member}
     free_real = [b for b in range(current.count) if b not in taken and real[b]]
-    log_radius = np.log(np.abs(current.multipliers)) / (2.0 * math.pi)  # exponent real part T / (2 pi): per rev
-    previous_log_radius = np.log(np.abs(previous.multipliers)) / (2.0 * math.pi)
-    for b in free_real:  # a split: a real multiplier left over next to a track whose complex member became real
+    # A real multiplier left over next to a track whose complex member became real (a split), or next to a split
+    # pair that kept one member, still real (the pair has not merged: merging makes it complex; its second member
+    # moved too far for the assignment, as a heavily damped branch can in one step): the track's second member.
+    for b in free_real:
         candidates = []
         for t, track in enumerate(tracks):
-            if len(members[t]) != 1 or not real[members[t][0]] or len(track) != 1 or previous.is_real[track[0]]:
+            if len(members[t]) != 1 or not real[members[t][0]]:
                 continue
             partner = members[t][0]
-            same_sign = np.sign(current.multipliers[partner].real) == np.sign(current.multipliers[b].real)
-            mismatch = abs(0.5 * (log_radius[partner] + log_radius[b]) - previous_log_radius[track[0]])
-            if same_sign and mismatch <= split_scale:
-                candidates.append((float(mismatch), t))
+            if np.sign(current.multipliers[partner].real) != np.sign(current.multipliers[b].real):
+                continue
+            if len(track) == 1 and not previous.is_real[track[0]]:
+                mismatch = abs(0.5 * (log_radius[partner] + log_radius[b]) - previous_log_radius[track[0]])
+                if mismatch <= split_scale:
+                    candidates.append((float(mismatch), t))
+            elif len(track) == 2:
+                second = track[1] if cost_of(t, track[0], partner) <= cost_of(t, track[1], partner) else track[0]
+                distance = float(multiplier_distance(previous.multipliers[[second]], current.multipliers[[b]])[0, 0])
+                if distance <= SPLIT_BRANCH_MOVE:
+                    candidates.append((distance, t))
         if candidates:
             _, t = min(candidates)
             members[t].append(b)
@@ -226,3 +272,27 @@ def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
             summed[t] += float(cost_of(t, tracks[t][0], b))
     new_modes = tuple(b for b in range(current.count) if b not in taken)
     return TrackContinuation(tuple(tuple(m) for m in members), tuple(summed), tuple(margin), new_modes)
+
+
+def _assign(rows, row_cost: np.ndarray, seconds, unmatched_cost: float, track_count: int, mode_count: int
+            ) -> tuple[list[list[int]], list[float]]:
+    """The least-cost assignment of the member rows ``rows`` [(track, previous mode)] to the current modes:
+    (members per track, summed cost per track). The rows in ``seconds`` (second members of split pairs) may find no
+    mode of their own (the pair merged into a complex one): each has a private "no mode" column costing
+    ``unmatched_cost``, as much as a mode twice as far as the farthest admissible split partner and of another shape
+    and character."""
+    padding = np.full((len(rows), len(seconds)), np.inf)
+    for column, r in enumerate(seconds):
+        padding[r, column] = unmatched_cost
+    padded = np.concatenate([row_cost, padding], axis=1)
+    finite = np.where(np.isfinite(padded), padded, 1e300)
+    assigned_rows, assigned_columns = linear_sum_assignment(finite)
+    members: list[list[int]] = [[] for _ in range(track_count)]
+    summed = [0.0 for _ in range(track_count)]
+    for row, column in zip(assigned_rows, assigned_columns):
+        if column >= mode_count or not np.isfinite(padded[row, column]):
+            continue  # a second member without a mode: the pair merged
+        track = rows[row][0]
+        members[track].append(int(column))
+        summed[track] += float(row_cost[row, column])
+    return members, summed

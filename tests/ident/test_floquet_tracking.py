@@ -96,6 +96,43 @@ def test_a_complex_pair_splitting_into_two_real_multipliers_keeps_both_branches_
         assert np.all(np.abs(points[k].multipliers[list(tracks[1])] - other) < 1e-12)
 
 
+def test_a_split_keeps_its_second_real_multiplier_against_a_neighbour_that_prefers_it():
+    """One step through a split: the pair 0.9 exp(+-0.02 i) becomes 0.9 exp(+-0.06) while a neighbouring mode
+    (0.95 exp(0.05 i), another shape) stays where it is but carries a caller's track cost of 4 on itself and none on
+    the others (as a character term can when the neighbour's own group no longer describes it). Taken alone, the
+    neighbour's cheapest continuation is the growing real multiplier 0.956, near its own; but a complex pair cannot
+    become one real multiplier, so the pair keeps both real ones and the neighbour continues on itself."""
+    pair_shape = np.array([1.0, 0.5 + 0.3j, 0.0])
+    neighbour_shape = np.array([0.0, 0.0, 1.0], dtype=complex)
+    neighbour = 0.95 * np.exp(0.05j)
+    previous = FloquetModes(np.array([0.9 * np.exp(0.02j), neighbour]), np.stack([pair_shape, neighbour_shape], 1))
+    halves = [0.9 * np.exp(-0.06), 0.9 * np.exp(0.06)]
+    current = FloquetModes(np.array([halves[0], halves[1], neighbour]),
+                           np.stack([pair_shape.real, pair_shape.real, neighbour_shape], axis=1).astype(complex))
+    track_cost = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 4.0]])
+    continuation = continue_tracks([(0,), (1,)], previous, current, track_cost=track_cost)
+    assert sorted(continuation.members[0]) == [0, 1]
+    assert continuation.members[1] == (2,)
+    assert continuation.new_modes == ()
+
+
+def test_a_split_pair_keeps_a_second_real_multiplier_that_moved_far():
+    """A split pair 0.9 exp(+-0.3) whose decaying multiplier falls fast, to 0.9 exp(-1.2) in one step (0.14/rev in the
+    exponent; a caller's track cost of 10 on it, as a character term can give when the branch changes character):
+    the assignment alone leaves it without a track, but the pair has not merged (its other member is still real), so
+    the track keeps it and no mode appears."""
+    shape = np.array([1.0, 0.5, 0.0], dtype=complex)
+    other = np.array([0.0, 0.0, 1.0], dtype=complex)
+    previous = FloquetModes(np.array([0.9 * np.exp(0.3), 0.9 * np.exp(-0.3), 0.3 * np.exp(2.0j)]),
+                            np.stack([shape, shape, other], axis=1))
+    current = FloquetModes(np.array([0.9 * np.exp(0.35), 0.9 * np.exp(-1.2), 0.3 * np.exp(2.0j)]),
+                           np.stack([shape, shape, other], axis=1))
+    track_cost = np.array([[0.0, 10.0, 10.0], [10.0, 10.0, 0.0]])
+    continuation = continue_tracks([(0, 1), (2,)], previous, current, track_cost=track_cost)
+    assert continuation.members == ((0, 1), (2,))
+    assert continuation.new_modes == ()
+
+
 def _mathieu_modes(stiffness: float, excitation: float, damping: float) -> FloquetModes:
     """x'' + 2 damping x' + (stiffness + excitation cos t) x = 0, period 2 pi: its Floquet modes."""
     def system(t):
