@@ -29,6 +29,8 @@ class Executor(Protocol):
     """Maps a picklable function over inputs; results in input order, as they become available."""
 
     description: str
+    same_machine: bool
+    """Whether the workers see this machine's files (the point cache)."""
 
     def map(self, function: Callable[[Item], Result], items: Iterable[Item]) -> Iterator[Result]:
         ...
@@ -39,6 +41,7 @@ class Executor(Protocol):
 
 class SerialExecutor:
     description = "serial"
+    same_machine = True
 
     def map(self, function, items):
         for item in items:
@@ -57,6 +60,7 @@ class ProcessPoolExecutor:
             raise WhirlflutterError(f"--workers {workers}: give at least one worker process")
         self.workers = workers
         self.description = f"{workers} local processes"
+        self.same_machine = True
         self._pool = None
 
     def map(self, function, items):
@@ -93,6 +97,7 @@ class DaskExecutor:
             raise WhirlflutterError("Dask distributed is not installed: pip install -c constraints.txt -e '.[dask]'") \
                 from None
         self._cluster = None
+        self.same_machine = address is None  # a LocalCluster's workers see this machine's files
         try:
             if address is not None:
                 self._client = Client(address, timeout="20s")
@@ -111,7 +116,9 @@ class DaskExecutor:
         items = list(items)
         if not items:
             return
-        remote = self._client.scatter(function, broadcast=True)
+        # a key of its own for every map: scattered with the default content hash, an equal function of an earlier
+        # map shares its key, and releasing that map's data cancels this one's tasks ("lost dependencies")
+        remote = self._client.scatter(function, broadcast=True, hash=False)
         futures = self._client.map(_call, [remote] * len(items), items, pure=False)
         try:
             for future in futures:

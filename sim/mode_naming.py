@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ident.floquet_tracking import FloquetModes, continue_tracks, shape_similarity
+from ident.floquet_tracking import FloquetModes, continue_tracks, multiplier_distance, shape_similarity
 from sim.caveats import Caveat, CaveatKind
 from sim.errors import ModeNotFoundError
 from sim.floquet_point import FloquetPoint
@@ -55,9 +55,9 @@ PARTICIPATION_WEIGHT = 4.0
 through a veering, where two modes hand their characters over, a name goes with its character (a unit with 0.9 of
 the chord group's energy is the chord mode rather than one with 0.4 a multiplier step away), while the multiplier
 term keeps a name from jumping to a distant mode of similar character."""
-FINER_STEP_COST = 1.0
-"""A continuation of this cost or more (a multiplier moved by 0.05/rev in one step, or a change of shape or
-character) is worth a finer step: where two modes' multipliers cross, a fast-moving mode may land on the other."""
+FINER_STEP_MOVE = 0.05
+"""A continuation in which a mode's exponent or its own-group frequency moves by this much (per rev) or more in one
+step is worth a finer step: where two modes' multipliers cross, a fast-moving mode may land on the other."""
 LOST_COST = 25.0
 """A continuation of this cost or more at the finest step (the multiplier moved by 0.25/rev) is a lost track."""
 HEAVILY_DAMPED = -0.5
@@ -267,7 +267,7 @@ def continue_names(previous: NamedPoint, point: FloquetPoint) -> Continuation:
                   max(point.principal_exponents[k].real for k in members) / point.rotational_speed < HEAVILY_DAMPED)
         if not damped and (cost >= LOST_COST * len(members) or margin < AMBIGUOUS_MARGIN):
             reasons.append(f"{before.label} (cost {cost:.3g}, margin {margin:.3g})")
-        elif not damped and cost >= FINER_STEP_COST * len(members):
+        elif not damped and _moved(before, point, members) >= FINER_STEP_MOVE:
             coarse.append(before.label)
         primary = max(members, key=lambda k: abs(point.multipliers[k]))
         modes.append(_mode(point, before.label, members,
@@ -296,6 +296,15 @@ def with_ambiguity_caveat(continuation: Continuation) -> NamedPoint:
                     f"the continuation from the previous point stayed ambiguous at the finest step: "
                     f"{'; '.join(continuation.reasons)}; names there may have swapped", named.inflow_ratio)
     return NamedPoint(named.point, named.modes, named.caveats + (caveat,))
+
+
+def _moved(before: NamedMode, point: FloquetPoint, members) -> float:
+    """How far (per rev) the mode moved in the step: its exponent (modulo the branch: the multiplier distance of its
+    less stable member) or its own-group frequency, whichever moved more."""
+    primary = max(members, key=lambda k: abs(point.multipliers[k]))
+    distance = float(multiplier_distance(np.array([before.multiplier]), point.multipliers[[primary]])[0, 0])
+    frequency = _branch_frequency(point, primary, _group_of(point, before.label), before.exponent.imag)
+    return max(distance, abs(frequency - before.exponent.imag) / point.rotational_speed)
 
 
 def _character_cost(modes, point: FloquetPoint, keep) -> np.ndarray:

@@ -38,6 +38,8 @@ from sim.units import SI_UNIT_NAMES
 
 MAIN_LABELS = ("b", "c", "t", "zeta1", "beta1")
 """Modes every study reports, unstable or not (the paper's figures); any other mode is reported where unstable."""
+STUDY_CRITICAL_TOLERANCE = 1e-3
+"""Tolerance on the inflow ratio of a study's refined critical values: a tenth of the paper figures' resolution."""
 
 
 @dataclass(frozen=True)
@@ -155,7 +157,8 @@ def parametric_study(
             for name in model_names:
                 try:
                     model = model_at(name, float(value))
-                    sweep = floquet_sweep(model, ratios, settings=settings, executor=executor, cache=cache)
+                    sweep = floquet_sweep(model, ratios, settings=settings, executor=executor, cache=cache,
+                                          critical_tolerance=STUDY_CRITICAL_TOLERANCE)
                 except WhirlflutterError as error:
                     sweeps[name].append(None)
                     failures[name].append(StudyFailure(float(value), str(error)))

@@ -81,12 +81,20 @@ class PointSource:
         self.task = task if task is not None else PointTask(model, settings)
         self.executor = executor if executor is not None else SerialExecutor()
         self.cache = cache
-        self._settings_key = (settings.azimuth_samples, settings.floquet_tolerance, settings.wing_element_count)
-        self._fingerprint = model_fingerprint(model) if cache is not None else ""
+        self.cache_key_parts = ((model_fingerprint(model) if cache is not None else ""),
+                                (settings.azimuth_samples, settings.floquet_tolerance, settings.wing_element_count))
         self.computed = 0
 
+    @classmethod
+    def for_task(cls, task, cache: PointCache | None, cache_key_parts: tuple) -> PointSource:
+        """A serial source of ``task``'s points with the cache keys of another source (inside a worker)."""
+        source = cls.__new__(cls)
+        source.task, source.executor, source.cache = task, SerialExecutor(), cache
+        source.cache_key_parts, source.computed = cache_key_parts, 0
+        return source
+
     def _key(self, ratio: float) -> str:
-        return self.cache.key(self._fingerprint, ratio, self._settings_key)
+        return self.cache.key(self.cache_key_parts[0], ratio, self.cache_key_parts[1])
 
     def points(self, ratios, progress: Callable[[int, int, float], None] | None = None
                ) -> tuple[list[FloquetPoint], bool]:
@@ -297,13 +305,16 @@ def floquet_sweep(
     cache: PointCache | None = None,
     start: NamedPoint | None = None,
     point_task: Callable[[float], FloquetPoint] | None = None,
+    critical_tolerance: float = CRITICAL_TOLERANCE,
 ) -> SweepResult:
     """Analyse ``model`` at each inflow ratio (ascending) and find each mode's critical inflow ratio.
 
     ``wing_element_count`` N: the wing in N finite elements (None: condensed to its tip). ``executor`` computes the
     points (default: here, serially; the numbers do not depend on it), ``cache`` keeps them on disk. ``start``: a
     named point at a lower inflow ratio to continue the names from (a study continues them along its parameter);
-    default: from ``CONTINUATION_START``. ``point_task`` replaces the analysis of a point (tests)."""
+    default: from ``CONTINUATION_START``. ``point_task`` replaces the analysis of a point (tests).
+    ``critical_tolerance``: on the inflow ratio, of the refined critical values (the crossings are refined in
+    parallel on the executor)."""
     if wing_element_count is not None:
         settings = AnalysisSettings(settings.azimuth_samples, settings.floquet_tolerance, wing_element_count)
     ratios = np.asarray(inflow_ratios, dtype=float)
@@ -327,12 +338,23 @@ def floquet_sweep(
     done = ratios[: len(named)]
     curves = _curves(named)
     caveats = [c for p in named for c in p.point.caveats + p.caveats]
-    critical = []
+    crossings = []  # (curve, k, from_start) in the order of the curves
     for curve in curves:
         if curve.label in EXCLUDED_FROM_CRITICAL:
             continue
-        k = critical_crossing(curve.real_part_per_rev)
-        from_start = bool(curve.real_part_per_rev[0] > 0.0)
+        crossings.append((curve, critical_crossing(curve.real_part_per_rev), bool(curve.real_part_per_rev[0] > 0.0)))
+    brackets = [(curve.label, named[k - 1], named[k]) for curve, k, _ in crossings if k is not None]
+    refinements: dict[str, tuple[float, bool, str]] = {}
+    if refine_critical and complete and brackets:
+        task = RefinementTask(source.task, critical_tolerance,
+                              source.cache if source.executor.same_machine else None, source.cache_key_parts)
+        try:
+            for (label, _, _), outcome in zip(brackets, source.executor.map(task, brackets)):
+                refinements[label] = outcome
+        except KeyboardInterrupt:  # keep the grid values and what was computed
+            complete = False
+    critical = []
+    for curve, k, from_start in crossings:
         if k is None:
             if from_start:
                 critical.append(CriticalInflow(curve.label, None, float(curve.frequency_per_rev[0]),
@@ -342,14 +364,11 @@ def floquet_sweep(
                 critical.append(CriticalInflow(curve.label, None, None, False))
             continue
         value, refined = float(done[k]), False
-        if refine_critical and complete:
-            try:
-                value, refined, reason = _refine(source, curve.label, named[k - 1], named[k])
-                if not refined:
-                    caveats.append(Caveat(CaveatKind.NOT_REFINED, f"critical inflow ratio of {curve.label}",
-                                          reason, value))
-            except KeyboardInterrupt:  # keep the grid value and what was computed
-                complete = False
+        if curve.label in refinements:
+            value, refined, reason = refinements[curve.label]
+            if not refined:
+                caveats.append(Caveat(CaveatKind.NOT_REFINED, f"critical inflow ratio of {curve.label}", reason,
+                                      value))
         first = 0 if from_start else k
         critical.append(CriticalInflow(curve.label, value, float(curve.frequency_per_rev[first]),
                                        bool(curve.real_multiplier[first]), refined, from_start,
@@ -425,21 +444,33 @@ def _curves(points: list[NamedPoint]) -> tuple[ModeCurve, ...]:
     return tuple(curves)
 
 
-def _refine(source: PointSource, label: str, before: NamedPoint, after: NamedPoint) -> tuple[float, bool, str]:
-    """(critical inflow ratio, refined, why not): Brent's method on Re(s)/Omega of ``label`` between the bracketing
-    points, each trial point named by continuity from ``before``; the grid point ``after`` where the mode is not found
-    inside the bracket or the bracket holds no sign change of one mode."""
-    def real_part(ratio: float) -> float:
-        if ratio == before.inflow_ratio:
-            return before.mode(label).real_part_per_rev
-        if ratio == after.inflow_ratio:
-            return after.mode(label).real_part_per_rev
-        named = continue_with_subdivision(before, source.point(ratio), source)
-        return named.mode(label).real_part_per_rev
+class RefinementTask:
+    """Brent's method on Re(s)/Omega of one mode between two bracketing named points: a picklable function of
+    (label, before, after) -> (critical inflow ratio, refined, why not) for the executors, each trial point analysed
+    by ``point_task`` (through the point cache where one is given) and named by continuity from ``before``; the grid
+    point ``after`` where the mode is not found inside the bracket or the bracket holds no sign change of one mode."""
 
-    try:
-        return float(brentq(real_part, before.inflow_ratio, after.inflow_ratio, xtol=CRITICAL_TOLERANCE)), True, ""
-    except (ValueError, ModeNotFoundError) as error:
-        return float(after.inflow_ratio), False, (
-            f"the refinement between inflow ratios {before.inflow_ratio:.6g} and {after.inflow_ratio:.6g} failed "
-            f"({error}); the first unstable grid point is reported")
+    def __init__(self, point_task, tolerance: float, cache: PointCache | None, cache_key_parts: tuple) -> None:
+        self.point_task = point_task
+        self.tolerance = tolerance
+        self.cache = cache
+        self.cache_key_parts = cache_key_parts
+
+    def __call__(self, bracket) -> tuple[float, bool, str]:
+        label, before, after = bracket
+        source = PointSource.for_task(self.point_task, self.cache, self.cache_key_parts)
+
+        def real_part(ratio: float) -> float:
+            if ratio == before.inflow_ratio:
+                return before.mode(label).real_part_per_rev
+            if ratio == after.inflow_ratio:
+                return after.mode(label).real_part_per_rev
+            named = continue_with_subdivision(before, source.point(ratio), source)
+            return named.mode(label).real_part_per_rev
+
+        try:
+            return float(brentq(real_part, before.inflow_ratio, after.inflow_ratio, xtol=self.tolerance)), True, ""
+        except (ValueError, ModeNotFoundError) as error:
+            return float(after.inflow_ratio), False, (
+                f"the refinement between inflow ratios {before.inflow_ratio:.6g} and {after.inflow_ratio:.6g} "
+                f"failed ({error}); the first unstable grid point is reported")

@@ -83,18 +83,17 @@ def test_a_refinement_that_falls_back_to_the_grid_is_flagged(rigid):
     def lost(ratio):
         raise ModeNotFoundError(f"no mode labelled 't' at inflow ratio {ratio}")
 
-    source = sim.sweep.PointSource(rigid, AnalysisSettings(), task=lost)
-    value, refined, reason = sim.sweep._refine(source, "t", before, after)
+    value, refined, reason = sim.sweep.RefinementTask(lost, 1e-4, None, ("", ()))(("t", before, after))
     assert value == 1.27 and not refined and "no mode labelled 't'" in reason
     refined_sweep = floquet_sweep(rigid, [1.25, 1.26, 1.27])
     assert refined_sweep.critical_entry("t").refined
     assert refined_sweep.critical_entry("t").inflow_ratio == pytest.approx(1.26, abs=0.005)
-    original = sim.sweep._refine
+    original = sim.sweep.RefinementTask.__call__
     try:
-        sim.sweep._refine = lambda source, label, before, after: (after.inflow_ratio, False, "bracket lost")
+        sim.sweep.RefinementTask.__call__ = lambda self, bracket: (bracket[2].inflow_ratio, False, "bracket lost")
         flagged = floquet_sweep(rigid, [1.25, 1.26, 1.27])
     finally:
-        sim.sweep._refine = original
+        sim.sweep.RefinementTask.__call__ = original
     torsion = flagged.critical_entry("t")
     assert torsion.inflow_ratio == 1.27 and not torsion.refined
     assert (CaveatKind.NOT_REFINED, "critical inflow ratio of t") in _kinds(flagged.caveats)
