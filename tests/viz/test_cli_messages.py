@@ -97,6 +97,8 @@ def _assert_advised_commands_exist(message: str) -> None:
      ["--change", "revolution 6", "--revs 5"]),
     (["simulate", "--inflow", "1.0", "--change", "x:wing.torsion_stiffness_factor=0.8"], ["--change", "REV"]),
     (["identify", "nothing.mcap", "--method", "control-era"], ["control-era needs --order"]),
+    (["reproduce", "--configurations", "baseline,paper"], ["--configurations", "'paper'", "control-system"]),
+    (["reproduce", "--configurations", "baseline,baseline"], ["--configurations", "distinct"]),
 ])
 def test_argument_errors_name_the_option(arguments, words, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)

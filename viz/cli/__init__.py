@@ -17,6 +17,7 @@ from viz.cli import (
     compare_command,
     crosscheck_command,
     identify_command,
+    reproduce_command,
     simulate_command,
     study_command,
     sweep_command,
@@ -26,7 +27,7 @@ from viz.cli.console import EXIT_INTERRUPTED, ArgumentParser, note
 from viz.cli.interruption import InterruptionMonitor
 
 COMMANDS = (sweep_command, simulate_command, crosscheck_command, identify_command, study_command, compare_command,
-            view_command, animate_command)
+            view_command, animate_command, reproduce_command)
 ELASTIC_NOTE = compare_command.ELASTIC_NOTE
 
 

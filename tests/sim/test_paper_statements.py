@@ -1,0 +1,61 @@
+"""The paper's statements are judged from computed values and fail where they should: synthetic sweeps whose
+critical inflow ratios are the paper's give "within 5 %", values in the paper's order but not within 5 % give "same
+trend", values in the other order "not reproduced" (Singh & Chopra IV: torsion 1/rev divergence 1.22 elastic /
+1.26 rigid, chord 1.38 elastic / 1.18 rigid)."""
+
+import numpy as np
+
+from sim.paper_statements import STATEMENTS, Verdict, evaluate_statements
+from sim.reproduction import Configuration, ConfigurationResults
+from sim.sweep import CriticalInflow, ModeCurve, SweepResult
+
+RATIOS = np.round(np.arange(0.05, 1.6001, 0.05), 10)
+
+
+def _sweep(model: str, torsion: float, chord: float) -> SweepResult:
+    curves, critical = [], []
+    for label, crossing, frequency, real in (("t", torsion, 1.0, True), ("c", chord, 0.54, False),
+                                             ("b", None, 0.3, False), ("zeta1", None, 1.2, False),
+                                             ("beta1", None, 0.8, False)):
+        if crossing is None:
+            real_part = np.full(RATIOS.size, -0.02 - 0.01 * RATIOS)
+        else:
+            real_part = 0.1 * (RATIOS - crossing)
+        curves.append(ModeCurve(label, label, np.full(RATIOS.size, frequency), real_part, -real_part / frequency,
+                                np.full(RATIOS.size, real), np.full(RATIOS.size, np.nan)))
+        critical.append(CriticalInflow(label, crossing, None if crossing is None else frequency, real, True, False,
+                                       label))
+    return SweepResult(model, RATIOS, np.zeros(RATIOS.size), tuple(curves), tuple(critical), True, 0)
+
+
+def _results(rigid: tuple[float, float], elastic: tuple[float, float]) -> ConfigurationResults:
+    sweeps = (_sweep("rigid", *rigid), _sweep("elastic", *elastic))
+    return ConfigurationResults(Configuration("synthetic", "synthetic sweeps", ""), sweeps, sweeps, ())
+
+
+def _verdict(results, identifier):
+    return next(s for s in evaluate_statements(results) if s.identifier == identifier)
+
+
+def test_the_papers_numbers_are_within_5_percent():
+    results = _results(rigid=(1.26, 1.18), elastic=(1.22, 1.38))
+    for identifier in ("torsion-divergence", "chord-flutter"):
+        assert _verdict(results, identifier).verdict is Verdict.WITHIN_5_PERCENT
+    assert _verdict(results, "chord-flutter").elastic == "1.380"
+
+
+def test_the_right_order_without_the_numbers_is_the_same_trend_and_the_wrong_order_is_not_reproduced():
+    """This model's baseline: chord 1.180 rigid / 1.217 elastic (the paper's order, not its 1.38) and torsion 1.260 /
+    1.350 (elastic later than rigid: the paper's order reversed)."""
+    results = _results(rigid=(1.26, 1.18), elastic=(1.350, 1.217))
+    assert _verdict(results, "chord-flutter").verdict is Verdict.SAME_TREND
+    torsion = _verdict(results, "torsion-divergence")
+    assert torsion.verdict is Verdict.NOT_REPRODUCED and torsion.elastic == "1.350" and torsion.rigid == "1.260"
+
+
+def test_statements_without_their_results_are_not_computed():
+    results = _results(rigid=(1.26, 1.18), elastic=(1.22, 1.38))
+    evaluated = {s.identifier: s for s in evaluate_statements(results)}
+    assert len(evaluated) == len(STATEMENTS)
+    for identifier in ("eib-chord", "gj-torsion", "nub-torsion", "precone-torsion"):
+        assert evaluated[identifier].verdict is Verdict.NOT_COMPUTED and "no study" in evaluated[identifier].note

@@ -1,0 +1,95 @@
+"""``whirl reproduce`` end to end on a small plan: the statements' values are the computed sweeps' and studies' (not
+typed in), the report's three documents say the same, and the rigid baseline reproduces the paper's rigid-blade
+boundaries (Singh & Chopra IV: torsion 1/rev divergence 1.26, chord 1.18; the calibration targets of the embedded
+baseline) within 5 %."""
+
+import base64
+import json
+
+import numpy as np
+import pytest
+
+from sim.paper_statements import STATEMENTS, Verdict, evaluate_statements
+from sim.point_cache import PointCache
+from sim.reproduction import ReproductionPlan, StudySpec, reproduce
+from viz.cli.reproduce_command import configuration
+from viz.reproduction_report import report_files
+
+PLAN = ReproductionPlan(  # the baseline grid holds every continuation point of the study's GJ 1.0 (shared by the cache)
+    baseline_inflow=tuple(np.round(np.arange(0.05, 1.6001, 0.05), 10)),
+    study_inflow=(1.1, 1.2, 1.3, 1.4),
+    studies=(StudySpec("9", "wing.torsion_stiffness_factor", (0.8, 1.0), title="wing torsional stiffness GJ factor"),),
+    flap_factor_inflow=(0.05, 0.1, 0.2),
+)
+
+
+@pytest.fixture(scope="module")
+def reproduction(tmp_path_factory):
+    results = reproduce([configuration("baseline")], PLAN, cache=PointCache(tmp_path_factory.mktemp("cache")))
+    statements = [evaluate_statements(r) for r in results]
+    return results[0], statements[0], report_files(results, statements, PLAN, wall_time=1.0)
+
+
+def _statement(statements, identifier):
+    return next(s for s in statements if s.identifier == identifier)
+
+
+def test_the_baseline_boundaries_are_the_sweeps_and_the_rigid_ones_are_the_papers(reproduction):
+    results, statements, _ = reproduction
+    torsion = _statement(statements, "torsion-divergence")
+    chord = _statement(statements, "chord-flutter")
+    rigid, elastic = results.baseline_sweep("rigid"), results.baseline_sweep("elastic")
+    assert torsion.rigid == f"{rigid.critical_inflow_ratio('t'):.3f}"
+    assert torsion.elastic == f"{elastic.critical_inflow_ratio('t'):.3f}"
+    assert chord.rigid == f"{rigid.critical_inflow_ratio('c'):.3f}"
+    assert rigid.critical_inflow_ratio("t") == pytest.approx(1.26, rel=0.05)
+    assert rigid.critical_inflow_ratio("c") == pytest.approx(1.18, rel=0.05)
+    elastic_t = elastic.critical_inflow_ratio("t")
+    expected = Verdict.WITHIN_5_PERCENT if abs(elastic_t - 1.22) <= 0.05 * 1.22 else (
+        Verdict.SAME_TREND if elastic_t < rigid.critical_inflow_ratio("t") else Verdict.NOT_REPRODUCED)
+    assert torsion.verdict is expected
+
+
+def test_the_study_statement_reads_the_study(reproduction):
+    """GJ factors 0.8 and 1.0: the rigid torsion boundary falls with GJ (paper V.A, Fig. 9)."""
+    results, statements, _ = reproduction
+    study = results.study("wing.torsion_stiffness_factor")
+    rigid_t = study.model("rigid").curve("t").critical_inflow_ratio
+    assert rigid_t[0] < rigid_t[1]
+    item = _statement(statements, "gj-torsion")
+    assert item.rigid == f"t: {rigid_t[0]:.3f}, {rigid_t[1]:.3f}"
+    assert _statement(statements, "eib-chord").verdict is Verdict.NOT_COMPUTED
+
+
+def test_the_report_documents_agree(reproduction):
+    results, statements, files = reproduction
+    document = json.loads(files["report.json"])
+    assert len(document["statements"]) == len(STATEMENTS)
+    for row, item in zip(document["statements"], statements):
+        assert (row["id"], row["rigid"], row["elastic"], row["verdict"]) == (
+            item.identifier, item.rigid, item.elastic, item.verdict.value)
+        assert f"| {item.identifier} |" in files["report.md"]
+    figures = [name for name in files if name.startswith("figures/")]
+    assert figures and all(files[name][:8] == b"\x89PNG\r\n\x1a\n" for name in figures)
+    for name in figures:
+        assert base64.b64encode(files[name]).decode("ascii") in files["report.html"]
+        assert f"]({name})" in files["report.md"]
+    calibration = document["calibrations"][0]
+    assert calibration["critical_inflow_ratio"]["rigid"]["t"] == results.baseline_sweep("rigid").critical_inflow_ratio(
+        "t")
+
+
+def test_the_elastic_calibration_variant_gives_the_values_its_file_states():
+    """sim/data/variants/elastic-calibration.toml states the elastic-blade critical inflow ratios of its values, from
+    bench/calibrate_elastic_baseline.py (same grid, 0.9:1.7:0.05, refined): torsion 1.3065, chord 1.4033 and the
+    beam mode unstable at 1.435 (paper IV: 1.22, 1.38, beam stable: the two unknowns cannot meet both targets)."""
+    from sim.config import load_config_text
+    from sim.models import build_model
+    from sim.sweep import floquet_sweep
+
+    variant = configuration("elastic-calibration")
+    model = build_model(load_config_text(variant.config_toml, "<elastic calibration>").parameters, "elastic")
+    sweep = floquet_sweep(model, np.round(np.arange(0.9, 1.7001, 0.05), 10))
+    assert sweep.critical_inflow_ratio("t") == pytest.approx(1.3065, abs=1e-4)
+    assert sweep.critical_inflow_ratio("c") == pytest.approx(1.4033, abs=1e-4)
+    assert sweep.critical_inflow_ratio("b") == pytest.approx(1.4345, abs=1e-3)

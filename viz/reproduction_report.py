@@ -1,0 +1,155 @@
+"""The reproduction report: the paper's figures redrawn from the computed results, and the table of its statements
+with both analyses' values and a verdict (``sim.paper_statements``), for every configuration computed.
+
+``report_files(results, statements, plan)`` returns every file of the report as bytes or text: ``report.md``,
+``report.html`` (the figures embedded), ``report.json`` ({"statements": [{"id", "statement", "paper", "rigid",
+"elastic", "verdict", "note", "configuration"}], "calibrations": [{"configuration", "description",
+"reproduced": [ids], "not_reproduced": [ids], "critical_inflow_ratio": {...}}]}) and the figures as PNG
+(``figures/<configuration>-fig<N>.png``).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+
+from sim.paper_statements import StatementResult, Verdict
+from sim.reproduction import ConfigurationResults, ReproductionPlan
+from viz.comparison_plots import plot_comparison_damping, plot_comparison_frequency
+from viz.figure_files import figure_png
+from viz.study_plots import plot_study
+from viz.sweep_comparison import compare_sweeps
+from viz.sweep_plots import plot_damping, plot_frequency
+
+FIGURE_TITLES = {
+    "4": "Frequency and damping versus inflow ratio, baseline, elastic-blade analysis",
+    "5": "Frequency and damping versus inflow ratio, baseline, rigid-blade analysis",
+    "6": "Wing chord mode damping, baseline, both analyses",
+    "11": "nu_beta factor 1.5, elastic-blade analysis",
+    "12": "nu_beta factor 1.5, rigid-blade analysis",
+}
+
+
+def _figures(results: ConfigurationResults, plan: ReproductionPlan) -> list[tuple[str, str, bytes]]:
+    """(file name, caption, PNG) of every figure of one configuration, in the paper's order."""
+    name = results.configuration.name
+    rigid, elastic = results.baseline_sweep("rigid"), results.baseline_sweep("elastic")
+    figures = [
+        (f"{name}-fig4a.png", f"Fig. 4a {FIGURE_TITLES['4']} (frequency)",
+         figure_png(plot_frequency(elastic, title="Fig. 4a: frequency, elastic-blade analysis"))),
+        (f"{name}-fig4b.png", f"Fig. 4b {FIGURE_TITLES['4']} (damping)",
+         figure_png(plot_damping(elastic, title="Fig. 4b: damping, elastic-blade analysis"))),
+        (f"{name}-fig5a.png", f"Fig. 5a {FIGURE_TITLES['5']} (frequency)",
+         figure_png(plot_frequency(rigid, title="Fig. 5a: frequency, rigid-blade analysis"))),
+        (f"{name}-fig5b.png", f"Fig. 5b {FIGURE_TITLES['5']} (damping)",
+         figure_png(plot_damping(rigid, title="Fig. 5b: damping, rigid-blade analysis"))),
+    ]
+    chord = compare_sweeps([rigid, elastic], ("c",), names=("rigid", "elastic"), allow_missing=True)
+    figures.append((f"{name}-fig6.png", f"Fig. 6 {FIGURE_TITLES['6']}",
+                    figure_png(plot_comparison_damping(chord, title="Fig. 6: wing chord mode damping"))))
+    both = compare_sweeps([rigid, elastic], ("c", "b", "t", "zeta1", "beta1"), names=("rigid", "elastic"),
+                          allow_missing=True)
+    figures.append((f"{name}-fig4-5-frequency.png", "Figs. 4a and 5a overlaid (both analyses)",
+                    figure_png(plot_comparison_frequency(both, title="Frequency, both analyses"))))
+    for study, spec in zip(results.studies, plan.studies):
+        figures.append((f"{name}-fig{spec.figure}.png", f"Fig. {spec.figure} Effect of {spec.title}",
+                        figure_png(plot_study(study, title=f"Fig. {spec.figure}: effect of {spec.title}"))))
+    flap_rigid, flap_elastic = results.flap_factor_sweep("rigid"), results.flap_factor_sweep("elastic")
+    figures.append((f"{name}-fig11.png", f"Fig. 11 {FIGURE_TITLES['11']}",
+                    figure_png(plot_damping(flap_elastic, title="Fig. 11b: damping, nu_beta 1.5, elastic"))))
+    figures.append((f"{name}-fig11-frequency.png", "Fig. 11a (frequency)",
+                    figure_png(plot_frequency(flap_elastic, title="Fig. 11a: frequency, nu_beta 1.5, elastic"))))
+    figures.append((f"{name}-fig12.png", f"Fig. 12 {FIGURE_TITLES['12']}",
+                    figure_png(plot_damping(flap_rigid, title="Fig. 12b: damping, nu_beta 1.5, rigid"))))
+    figures.append((f"{name}-fig12-frequency.png", "Fig. 12a (frequency)",
+                    figure_png(plot_frequency(flap_rigid, title="Fig. 12a: frequency, nu_beta 1.5, rigid"))))
+    return figures
+
+
+def _critical_summary(results: ConfigurationResults) -> dict:
+    summary = {}
+    for model in ("rigid", "elastic"):
+        sweep = results.baseline_sweep(model)
+        summary[model] = {c.label: c.inflow_ratio for c in sweep.critical if c.unstable}
+    return summary
+
+
+def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: float | None = None) -> dict:
+    """{relative path: bytes or str} of the whole report (module docstring); ``statements[i]`` are those of
+    ``all_results[i]``."""
+    files: dict = {}
+    markdown = ["# Reproduction of Singh & Chopra, elastic-blade whirl flutter of two-bladed proprotors", ""]
+    markdown += ["Every value below is computed by `whirl reproduce` (nothing typed by hand): the baseline sweeps of "
+                 f"Figs. 4-6 over inflow ratios {plan.baseline_inflow[0]:g}-{plan.baseline_inflow[-1]:g}, the "
+                 f"studies of Figs. 7-10, 13, 14 over {plan.study_inflow[0]:g}-{plan.study_inflow[-1]:g} (the "
+                 "paper's ranges are not in its text: the values studied are given with each statement), and the "
+                 f"nu_beta factor {plan.flap_factor:g} sweeps of Figs. 11-12. Verdicts: within 5 % (the paper's numbers), "
+                 "same trend (its claim holds, its number if any not within 5 %), not reproduced.", ""]
+    if wall_time is not None:
+        markdown += [f"Computed in {wall_time:.0f} s.", ""]
+    calibrations = []
+    html_sections = []
+    for results, evaluated in zip(all_results, statements):
+        configuration = results.configuration
+        markdown += [f"## {configuration.name}", "", configuration.description, ""]
+        critical = _critical_summary(results)
+        markdown += ["Baseline critical inflow ratios: " + "; ".join(
+            f"{model}: " + ", ".join(f"{label} {_format(value)}" for label, value in values.items())
+            for model, values in critical.items()), ""]
+        markdown += ["| id | statement | paper | rigid | elastic | verdict | note |", "|---|---|---|---|---|---|---|"]
+        for item in evaluated:
+            markdown.append(f"| {item.identifier} | {item.statement} | {item.paper} | {item.rigid} | {item.elastic} | "
+                            f"{item.verdict.value} | {item.note} |")
+        markdown.append("")
+        figures = _figures(results, plan)
+        section = [f"<h2>{html.escape(configuration.name)}</h2>", f"<p>{html.escape(configuration.description)}</p>",
+                   _html_table(evaluated)]
+        for file_name, caption, png in figures:
+            files[f"figures/{file_name}"] = png
+            markdown += [f"![{caption}](figures/{file_name})", ""]
+            encoded = base64.b64encode(png).decode("ascii")
+            section.append(f"<figure><img src=\"data:image/png;base64,{encoded}\" alt=\"{html.escape(caption)}\">"
+                           f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+        html_sections.append("\n".join(section))
+        calibrations.append({
+            "configuration": configuration.name,
+            "description": configuration.description,
+            "reproduced": [s.identifier for s in evaluated if s.verdict is Verdict.WITHIN_5_PERCENT],
+            "same_trend": [s.identifier for s in evaluated if s.verdict is Verdict.SAME_TREND],
+            "not_reproduced": [s.identifier for s in evaluated if s.verdict is Verdict.NOT_REPRODUCED],
+            "critical_inflow_ratio": critical,
+        })
+    files["report.md"] = "\n".join(markdown) + "\n"
+    files["report.html"] = ("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>whirlflutter reproduction"
+                            "</title><style>body{font-family:sans-serif;max-width:1200px;margin:auto}"
+                            "table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px;font-size:13px}"
+                            "img{max-width:900px}</style></head><body><h1>Reproduction of Singh &amp; Chopra</h1>"
+                            + "\n".join(html_sections) + "</body></html>\n")
+    document = {
+        "statements": [dict(_statement_json(item), configuration=results.configuration.name)
+                       for results, evaluated in zip(all_results, statements) for item in evaluated],
+        "calibrations": calibrations,
+        "wall_time_seconds": wall_time,
+    }
+    files["report.json"] = json.dumps(document, indent=1, allow_nan=False)
+    return files
+
+
+def _format(value) -> str:
+    return "unstable from the start" if value is None else f"{value:.4f}"
+
+
+def _statement_json(item: StatementResult) -> dict:
+    return {"id": item.identifier, "statement": item.statement, "paper": item.paper, "rigid": item.rigid,
+            "elastic": item.elastic, "verdict": item.verdict.value, "note": item.note}
+
+
+def _html_table(evaluated) -> str:
+    rows = ["<table><tr><th>id</th><th>statement</th><th>paper</th><th>rigid</th><th>elastic</th><th>verdict</th>"
+            "<th>note</th></tr>"]
+    for item in evaluated:
+        cells = (item.identifier, item.statement, item.paper, item.rigid, item.elastic, item.verdict.value, item.note)
+        rows.append("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>")
+    rows.append("</table>")
+    return "\n".join(rows)
