@@ -34,6 +34,7 @@ def _no_computation(*arguments, **keywords):
      "sim.parametric", "parametric_study"),
     (["crosscheck", "--inflow", "1.0"], "sim.crosscheck", "crosscheck"),
     (["compare", "--models", "rigid", "--inflow", "1.0"], "viz.cli.compare_command", "floquet_sweep"),
+    (["reproduce", "--quick", "--configurations", "baseline"], "sim.reproduction", "reproduce"),
 ])
 @pytest.mark.parametrize("place", ["proc", "file", "below_file"])
 def test_a_bad_output_place_fails_before_the_computation(command, module, function, place, tmp_path, capsys,
