@@ -81,8 +81,9 @@ def test_the_report_documents_agree(reproduction):
 
 def test_the_elastic_calibration_variant_gives_the_values_its_file_states():
     """sim/data/variants/elastic-calibration.toml states the elastic-blade critical inflow ratios of its values, from
-    bench/calibrate_elastic_baseline.py (same grid, 0.9:1.7:0.05, refined): torsion 1.3065, chord 1.4033 and the
-    beam mode unstable at 1.435 (paper IV: 1.22, 1.38, beam stable: the two unknowns cannot meet both targets)."""
+    bench/calibrate_elastic_baseline.py (same grid, 0.9:1.7:0.05, refined): torsion 1.2630, chord 1.4964 and the
+    beam mode unstable at 1.322 (paper IV: 1.22, 1.38, beam stable: inside the plausible bounds the two unknowns cannot
+    meet both targets)."""
     from sim.config import load_config_text
     from sim.models import build_model
     from sim.sweep import floquet_sweep
@@ -90,6 +91,6 @@ def test_the_elastic_calibration_variant_gives_the_values_its_file_states():
     variant = configuration("elastic-calibration")
     model = build_model(load_config_text(variant.config_toml, "<elastic calibration>").parameters, "elastic")
     sweep = floquet_sweep(model, np.round(np.arange(0.9, 1.7001, 0.05), 10))
-    assert sweep.critical_inflow_ratio("t") == pytest.approx(1.3065, abs=1e-4)
-    assert sweep.critical_inflow_ratio("c") == pytest.approx(1.4033, abs=1e-4)
-    assert sweep.critical_inflow_ratio("b") == pytest.approx(1.4345, abs=1e-3)
+    assert sweep.critical_inflow_ratio("t") == pytest.approx(1.2630, abs=1e-4)
+    assert sweep.critical_inflow_ratio("c") == pytest.approx(1.4964, abs=1e-4)
+    assert sweep.critical_inflow_ratio("b") == pytest.approx(1.3222, abs=1e-4)
