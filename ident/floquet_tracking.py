@@ -177,14 +177,15 @@ def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
     log_radius = np.log(np.abs(current.multipliers)) / (2.0 * math.pi)  # exponent real part T / (2 pi): per rev
     previous_log_radius = np.log(np.abs(previous.multipliers)) / (2.0 * math.pi)
 
-    def split_partners(t: int, first: int) -> np.ndarray:
-        """Whether each mode can be the second real multiplier of track t's complex pair split onto ``first``:
-        real, of the same sign, and the pair's mean exponent real part that of the complex pair."""
+    def split_partners(t: int, first: int) -> tuple[np.ndarray, np.ndarray]:
+        """(admissible, mismatch) per mode as the second real multiplier of track t's complex pair split onto
+        ``first``: real, of the same sign, and the pair's mean exponent real part that of the complex pair within
+        ``split_scale`` (the mismatch)."""
         same_sign = np.sign(current.multipliers.real) == np.sign(current.multipliers[first].real)
         mismatch = np.abs(0.5 * (log_radius + log_radius[first]) - previous_log_radius[tracks[t][0]])
         admissible = real & same_sign & (mismatch <= split_scale)
         admissible[first] = False
-        return admissible
+        return admissible, mismatch
 
     # A complex pair cannot become one real multiplier: a track whose complex member landed on a real one has split,
     # and its second real multiplier is assigned together with every other track's mode (not only taken when left
@@ -199,9 +200,8 @@ def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
         if len(track) != 1 or previous.is_real[track[0]] or len(members[t]) != 1 or not real[members[t][0]]:
             continue
         first = members[t][0]
-        partners = split_partners(t, first)
+        partners, mismatch = split_partners(t, first)
         if partners.any():
-            mismatch = np.abs(0.5 * (log_radius + log_radius[first]) - previous_log_radius[track[0]])
             claims.append((float(mismatch[partners].min()), t, first, partners))
     splitting, claimed = [], np.zeros(current.count, dtype=bool)
     for _, t, first, partners in sorted(claims, key=lambda claim: claim[:2]):
@@ -217,7 +217,7 @@ def continue_tracks(tracks, previous: FloquetModes, current: FloquetModes, *,
             row = rows.index((t, tracks[t][0]))
             forced_cost[row] = np.where(np.arange(current.count) == first, row_cost[row], np.inf)
             extra_rows.append((t, tracks[t][0]))
-            extra_cost.append(np.where(split_partners(t, first), row_cost[row], np.inf))
+            extra_cost.append(np.where(split_partners(t, first)[0], row_cost[row], np.inf))
         split_rows = rows + extra_rows
         split_cost = np.vstack([forced_cost, np.array(extra_cost)])
         split_seconds = seconds + list(range(len(rows), len(split_rows)))
