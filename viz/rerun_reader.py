@@ -50,22 +50,26 @@ def _damaged(path: Path, what: str) -> RecordingError:
 
 _DECODE_PROBE = """
 import sys
-from rerun.chunk import RrdReader
-reader = RrdReader(sys.argv[1])
-for recording in reader.recordings():
-    for _ in reader.store(store=recording).stream().to_chunks():
-        pass
+from viz.errors import RecordingError
+from viz.rerun_reader import read_decoded_rrd_signals
+try:
+    read_decoded_rrd_signals(sys.argv[1])
+except RecordingError:
+    pass  # a damage the reader reports itself: the parent reads the file again and says what it is
 """
-"""Decodes every chunk of a recording; run in a child process (see :func:`_probe_decoding`)."""
+"""The whole read of a recording (decoding, record batches, columns, digests), run in a child process (see
+:func:`_probe_decoding`): it survives only if the parent's identical read will."""
 
 DECODE_PROBE_TIMEOUT_SECONDS = 300.0
 
 
 def _probe_decoding(path: Path) -> None:
-    """Decode the file once in a child process before decoding it here.
+    """Read the file once in a child process before reading it here.
 
     rerun 0.41 aborts the whole process on some damaged chunks (a panic "Type NONE not supported" in arrow-ipc,
-    raised in a worker thread, which Python cannot catch). A child that dies instead tells us the file is damaged.
+    raised in a worker thread, which Python cannot catch), while decoding them or while converting a decoded chunk to
+    a record batch; the child does every step of the read, so a child that dies tells us the file is damaged before
+    this process takes any of them.
     """
     try:
         probe = subprocess.run([sys.executable, "-c", _DECODE_PROBE, str(path)], capture_output=True, text=True,
@@ -77,11 +81,12 @@ def _probe_decoding(path: Path) -> None:
         lines = [line.strip() for line in probe.stderr.splitlines()
                  if line.strip() and not line.startswith((" ", "\t")) and not line.startswith("Traceback")
                  and not line.startswith("note: run with")]
-        raise _damaged(path, f"the decoder failed (exit code {probe.returncode}): {lines[-1] if lines else 'no message'}")
+        panics = [line for line in lines if "panicked" in line]
+        message = (panics or lines or ["no message"])[-1]
+        raise _damaged(path, f"the decoder failed (exit code {probe.returncode}): {message}")
 
 
 def _load_chunks(path: Path) -> tuple[str, list[Chunk]]:
-    _probe_decoding(path)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -151,6 +156,14 @@ def read_rrd_signals(path: str | os.PathLike[str]) -> RecordedSignals:
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"{path} does not exist: give the path of a .rrd recording")
+    _probe_decoding(path)
+    return read_decoded_rrd_signals(path)
+
+
+def read_decoded_rrd_signals(path: str | os.PathLike[str]) -> RecordedSignals:
+    """:func:`read_rrd_signals` without the child-process probe: rerun may abort this process on a damaged file, so
+    only a process that may die (the probe) calls it directly."""
+    path = Path(path)
     application_id, chunks = _load_chunks(path)
     static = _static_values(chunks)
     format_record = static.get(layout.property_entity(layout.FORMAT_PROPERTY), {})
