@@ -4,7 +4,8 @@ with both analyses' values and a verdict (``sim.paper_statements``), for every c
 ``report_files(results, statements, plan)`` returns every file of the report as bytes or text: ``report.md``,
 ``report.html`` (the figures embedded), ``report.json`` ({"statements": [{"id", "statement", "paper", "rigid",
 "elastic", "verdict", "note", "configuration"}], "calibrations": [{"configuration", "description",
-"reproduced": [ids], "not_reproduced": [ids], "critical_inflow_ratio": {...}}]}) and the figures as PNG
+"reproduced": [ids], "not_reproduced": [ids], "critical_inflow_ratio": {...}}], "across_configurations": [{"id",
+"paper", "configurations": {name: {"verdict", "rigid", "elastic"}}}]}) and the figures as PNG
 (``figures/<configuration>-fig<N>.png``).
 """
 
@@ -75,6 +76,21 @@ def _critical_summary(results: ConfigurationResults) -> dict:
     return summary
 
 
+def verdicts_across_configurations(all_results, statements) -> list[dict]:
+    """Per statement, its verdict and values in every configuration computed: [{"id", "statement", "paper",
+    "configurations": {name: {"verdict", "rigid", "elastic"}}}]. Where the verdict changes from one configuration
+    to another, the configurations measure what the statement depends on (the calibration of the unpublished data, the
+    control-system restraint)."""
+    rows: dict[str, dict] = {}
+    for results, evaluated in zip(all_results, statements):
+        for item in evaluated:
+            row = rows.setdefault(item.identifier, {"id": item.identifier, "statement": item.statement,
+                                                    "paper": item.paper, "configurations": {}})
+            row["configurations"][results.configuration.name] = {"verdict": item.verdict.value, "rigid": item.rigid,
+                                                                  "elastic": item.elastic}
+    return list(rows.values())
+
+
 def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: float | None = None) -> dict:
     """{relative path: bytes or str} of the whole report (module docstring); ``statements[i]`` are those of
     ``all_results[i]``."""
@@ -90,6 +106,20 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
         markdown += [f"Computed in {wall_time:.0f} s.", ""]
     calibrations = []
     html_sections = []
+    across = verdicts_across_configurations(all_results, statements)
+    names = [results.configuration.name for results in all_results]
+    if len(names) > 1:
+        markdown += ["## Verdicts in every configuration", "",
+                     "A verdict that changes between configurations depends on what they differ in.", "",
+                     "| id | paper | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
+        for row in across:
+            markdown.append(f"| {row['id']} | {row['paper']} | " + " | ".join(
+                row["configurations"][name]["verdict"] if name in row["configurations"] else "-" for name in names)
+                + " |")
+        markdown.append("")
+        html_sections.append("<h2>Verdicts in every configuration</h2>" + _html_rows(
+            ["id", "paper", *names], [[row["id"], row["paper"], *[row["configurations"].get(name, {}).get(
+                "verdict", "-") for name in names]] for row in across]))
     for results, evaluated in zip(all_results, statements):
         configuration = results.configuration
         markdown += [f"## {configuration.name}", "", configuration.description, ""]
@@ -130,6 +160,7 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
         "statements": [dict(_statement_json(item), configuration=results.configuration.name)
                        for results, evaluated in zip(all_results, statements) for item in evaluated],
         "calibrations": calibrations,
+        "across_configurations": across,
         "wall_time_seconds": wall_time,
     }
     files["report.json"] = json.dumps(document, indent=1, allow_nan=False)
@@ -146,10 +177,14 @@ def _statement_json(item: StatementResult) -> dict:
 
 
 def _html_table(evaluated) -> str:
-    rows = ["<table><tr><th>id</th><th>statement</th><th>paper</th><th>rigid</th><th>elastic</th><th>verdict</th>"
-            "<th>note</th></tr>"]
-    for item in evaluated:
-        cells = (item.identifier, item.statement, item.paper, item.rigid, item.elastic, item.verdict.value, item.note)
-        rows.append("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>")
-    rows.append("</table>")
-    return "\n".join(rows)
+    return _html_rows(["id", "statement", "paper", "rigid", "elastic", "verdict", "note"],
+                      [[item.identifier, item.statement, item.paper, item.rigid, item.elastic, item.verdict.value,
+                        item.note] for item in evaluated])
+
+
+def _html_rows(header, rows) -> str:
+    lines = ["<table><tr>" + "".join(f"<th>{html.escape(str(h))}</th>" for h in header) + "</tr>"]
+    for cells in rows:
+        lines.append("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>")
+    lines.append("</table>")
+    return "\n".join(lines)

@@ -59,3 +59,22 @@ def test_statements_without_their_results_are_not_computed():
     assert len(evaluated) == len(STATEMENTS)
     for identifier in ("eib-chord", "gj-torsion", "nub-torsion", "precone-torsion"):
         assert evaluated[identifier].verdict is Verdict.NOT_COMPUTED and "no study" in evaluated[identifier].note
+
+
+def test_the_verdicts_across_configurations_show_what_a_statement_depends_on():
+    """Two configurations, one with the paper's boundaries and one with the elastic torsion value beyond the rigid
+    one: the cross-configuration table gives each its own verdict and values."""
+    from dataclasses import replace
+
+    from viz.reproduction_report import verdicts_across_configurations
+
+    first = _results(rigid=(1.26, 1.18), elastic=(1.22, 1.38))
+    second = _results(rigid=(1.26, 1.18), elastic=(1.350, 1.217))
+    second = replace(second, configuration=Configuration("other", "other values", ""))
+    first = replace(first, configuration=Configuration("paper", "the paper's values", ""))
+    rows = {row["id"]: row for row in verdicts_across_configurations(
+        [first, second], [evaluate_statements(first), evaluate_statements(second)])}
+    torsion = rows["torsion-divergence"]["configurations"]
+    assert torsion["paper"] == {"verdict": "within 5 %", "rigid": "1.260", "elastic": "1.220"}
+    assert torsion["other"] == {"verdict": "not reproduced", "rigid": "1.260", "elastic": "1.350"}
+    assert rows["chord-flutter"]["configurations"]["other"]["verdict"] == "same trend"
