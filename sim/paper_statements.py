@@ -22,6 +22,7 @@ from typing import Callable
 
 import numpy as np
 
+from sim.errors import WhirlflutterError
 from sim.parametric import ParametricStudy
 from sim.reproduction import ConfigurationResults
 from sim.sweep import SweepResult, critical_by_character
@@ -86,15 +87,27 @@ def _critical(sweep: SweepResult, label: str) -> float | None:
 def _study(results: ConfigurationResults, parameter: str) -> ParametricStudy:
     try:
         return results.study(parameter)
-    except Exception:
+    except WhirlflutterError:
         raise _Missing(f"no study of {parameter} in this reproduction") from None
 
 
-def _study_values(study: ParametricStudy, model: str, label: str) -> np.ndarray:
+def _sweeps(study: ParametricStudy, model: str) -> tuple[SweepResult, ...]:
+    """The sweep of every study value; a value whose sweep failed makes the statement not computed (a failed value
+    read as a stable one would decide the verdict by a failure)."""
     model_study = study.model(model)
+    if model_study.failed:
+        raise _Missing(f"the {model}-blade sweep failed at {study.parameter} = "
+                       + "; ".join(f"{f.value:g} ({f.reason})" for f in model_study.failed))
+    return model_study.sweeps
+
+
+def _study_values(study: ParametricStudy, model: str, label: str) -> np.ndarray:
+    """Critical inflow ratio of ``label`` per study value: NaN where stable over the study's range (or where the
+    model has no such mode), -inf where unstable from its start."""
+    _sweeps(study, model)
     try:
-        curve = model_study.curve(label)
-    except Exception:
+        curve = study.model(model).curve(label)
+    except WhirlflutterError:
         return np.full(len(study.values), np.nan)
     values = np.array(curve.critical_inflow_ratio, dtype=float)
     values[np.asarray(curve.unstable_from_start)] = -np.inf  # unstable below the range
@@ -102,8 +115,7 @@ def _study_values(study: ParametricStudy, model: str, label: str) -> np.ndarray:
 
 
 def _series(values: np.ndarray) -> str:
-    return ", ".join("stable" if not math.isfinite(v) or v is None else
-                     ("<start" if v == -np.inf else f"{v:.3f}") for v in values)
+    return ", ".join("<start" if v == -np.inf else "stable" if not math.isfinite(v) else f"{v:.3f}" for v in values)
 
 
 def _at(study: ParametricStudy, value: float) -> int:
@@ -246,8 +258,8 @@ def _nub_chord_falls_then_rises(results):
     study = _study(results, "rotor.teeter_frequency_factor")
     texts, holds = [], []
     for name in ("rigid", "elastic"):
-        sweeps = study.model(name).sweeps
-        chord = np.array([np.nan if s is None else _chord_boundary(s) for s in sweeps])
+        sweeps = _sweeps(study, name)
+        chord = np.array([_chord_boundary(s) for s in sweeps])
         texts.append(f"c (chord character): {_series(chord)}")
         finite = np.isfinite(chord)
         first_min = int(np.nanargmin(np.where(finite, chord, np.nan))) if finite.any() else -1
@@ -290,10 +302,10 @@ def _nub_torsion_stable_beyond(results):
 
 def _nub_zeta1_critical_rigid(results):
     study = _study(results, "rotor.teeter_frequency_factor")
-    sweeps = study.model("rigid").sweeps
+    sweeps = _sweeps(study, "rigid")
     lines, holds = [], False
     for value, sweep in zip(study.values, sweeps):
-        if sweep is None or value < 2.0 - 1e-9:
+        if value < 2.0 - 1e-9:
             continue
         unstable = [c for c in sweep.critical if c.unstable]
         first = min(unstable, key=lambda c: -math.inf if c.unstable_from_start else c.inflow_ratio, default=None)

@@ -78,3 +78,30 @@ def test_the_verdicts_across_configurations_show_what_a_statement_depends_on():
     assert torsion["paper"] == {"verdict": "within 5 %", "rigid": "1.260", "elastic": "1.220"}
     assert torsion["other"] == {"verdict": "not reproduced", "rigid": "1.260", "elastic": "1.350"}
     assert rows["chord-flutter"]["configurations"]["other"]["verdict"] == "same trend"
+
+
+def _gj_study(rigid_failed: bool):
+    """A GJ study (0.6, 0.8, 1.0): torsion unstable from the start at 0.6, then 1.1 and 1.26 in both models."""
+    from sim.parametric import ModelStudy, ParametricStudy, StudyCurve, StudyFailure
+
+    values = np.array([0.6, 0.8, 1.0])
+
+    def model(name, failed):
+        curve = StudyCurve("t", "t", np.array([np.nan, 1.1, 1.26]), np.array([True, False, False]),
+                           (None, "divergence", "divergence"), np.full(3, 1.0))
+        failures = (StudyFailure(0.8, "trim did not converge"),) if failed else ()
+        sweeps = (None,) * 3 if failed else (_sweep(name, 1.26, 1.18),) * 3
+        return ModelStudy(name, (curve,), failures, sweeps)
+
+    return ParametricStudy("wing.torsion_stiffness_factor", None, values, RATIOS,
+                           (model("rigid", rigid_failed), model("elastic", False)), True)
+
+
+def test_a_study_value_that_failed_makes_its_statements_not_computed_and_unstable_from_start_is_said():
+    from dataclasses import replace
+
+    base = _results(rigid=(1.26, 1.18), elastic=(1.22, 1.38))
+    computed = _verdict(replace(base, studies=(_gj_study(rigid_failed=False),)), "gj-torsion")
+    assert computed.rigid == "t: <start, 1.100, 1.260" and computed.verdict is Verdict.SAME_TREND
+    failed = _verdict(replace(base, studies=(_gj_study(rigid_failed=True),)), "gj-torsion")
+    assert failed.verdict is Verdict.NOT_COMPUTED and "0.8 (trim did not converge)" in failed.note
