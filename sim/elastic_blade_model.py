@@ -722,6 +722,11 @@ class ElasticBladeModel:
                 ("blade_damping_ratio", self.blade_damping_ratio),
                 ("modes_about_trim_deflection", self.modes_about_trim_deflection))
 
+    @property
+    def analysed_parameters(self) -> SystemParameters:
+        """The parameters that enter this model's analyses (part of a cache key): all of them."""
+        return self.parameters
+
     def tracking_map(self) -> np.ndarray:
         """(m, n) map of a displacement perturbation to coordinates that mean the same at every operating point
         (used to follow modes from point to point, ``sim.mode_naming``): the wing tip, rotor azimuth and teeter

@@ -23,6 +23,7 @@ from typing import Callable
 import numpy as np
 
 from sim.errors import WhirlflutterError
+from sim.input_sensitivity import JudgedQuantity, Measure
 from sim.parametric import ParametricStudy
 from sim.reproduction import ConfigurationResults
 from sim.sweep import SweepResult, critical_by_character
@@ -46,6 +47,7 @@ class StatementResult:
     elastic: str
     verdict: Verdict
     note: str = ""
+    quantities: tuple[JudgedQuantity, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -54,14 +56,18 @@ class PaperStatement:
     statement: str
     paper: str
     evaluate: Callable[[ConfigurationResults], tuple[str, str, Verdict, str]]
+    quantities: tuple[JudgedQuantity, ...] = ()
+    """The baseline quantities of the modes the statement is about: where it is not reproduced, their measured
+    sensitivity to the assumed inputs (``sim.input_sensitivity``) is part of the reason."""
 
     def on(self, results: ConfigurationResults) -> StatementResult:
         try:
             rigid, elastic, verdict, note = self.evaluate(results)
         except _Missing as missing:
             return StatementResult(self.identifier, self.statement, self.paper, "-", "-", Verdict.NOT_COMPUTED,
-                                   str(missing))
-        return StatementResult(self.identifier, self.statement, self.paper, rigid, elastic, verdict, note)
+                                   str(missing), self.quantities)
+        return StatementResult(self.identifier, self.statement, self.paper, rigid, elastic, verdict, note,
+                               self.quantities)
 
 
 class _Missing(Exception):
@@ -118,6 +124,14 @@ def _series(values: np.ndarray) -> str:
     return ", ".join("<start" if v == -np.inf else "stable" if not math.isfinite(v) else f"{v:.3f}" for v in values)
 
 
+def _window(sweep: SweepResult, low: float, high: float) -> np.ndarray:
+    """The mask of the sweep's inflow ratios in [low, high]; a sweep without one leaves the statement not computed."""
+    mask = (sweep.inflow_ratio >= low - 1e-9) & (sweep.inflow_ratio <= high + 1e-9)
+    if not mask.any():
+        raise _Missing(f"the {sweep.model}-blade sweep has no inflow ratio in {low:g}-{high:g}")
+    return mask
+
+
 def _at(study: ParametricStudy, value: float) -> int:
     index = int(np.argmin(np.abs(np.asarray(study.values) - value)))
     if abs(study.values[index] - value) > 1e-9:
@@ -148,7 +162,7 @@ def _beam_stable_elastic_damping_falls(results):
     for name, sweep in (("rigid", rigid), ("elastic", elastic)):
         curve = sweep.curve("b")
         ratio = sweep.inflow_ratio
-        high = ratio >= 1.0
+        high = _window(sweep, 1.0, math.inf)
         rate = -curve.real_part_per_rev[high]
         decay[name] = (float(rate[-1]), float(np.max(rate)), float(ratio[high][int(np.argmax(rate))]))
     elastic_falls = decay["elastic"][0] < decay["elastic"][1] - 1e-4
@@ -166,7 +180,7 @@ def _chord_peak_larger_elastic(results):
     peaks = {}
     for name in ("rigid", "elastic"):
         sweep = results.baseline_sweep(name)
-        window = (sweep.inflow_ratio >= 0.1) & (sweep.inflow_ratio <= 0.4)
+        window = _window(sweep, 0.1, 0.4)
         rate = -sweep.curve("c").real_part_per_rev[window]
         k = int(np.argmax(rate))
         peaks[name] = (float(rate[k]), float(sweep.inflow_ratio[window][k]))
@@ -181,7 +195,7 @@ def _zeta1_better_damped_elastic(results):
     stable = True
     for name in ("rigid", "elastic"):
         sweep = results.baseline_sweep(name)
-        window = (sweep.inflow_ratio >= 0.3) & (sweep.inflow_ratio <= 1.5)
+        window = _window(sweep, 0.3, 1.5)
         means[name] = float(np.mean(-sweep.curve("zeta1").real_part_per_rev[window]))
         stable = stable and _critical(sweep, "zeta1") is None
     holds = stable and means["elastic"] > means["rigid"]
@@ -296,7 +310,10 @@ def _nub_torsion_stable_beyond(results):
     order = found["rigid"] is not None and (found["elastic"] is None or found["elastic"] > found["rigid"])
     verdict = (Verdict.WITHIN_5_PERCENT if rigid_ok and elastic_ok else Verdict.SAME_TREND if order
                else Verdict.NOT_REPRODUCED)
-    return (texts[0] + f" (stable from {found['rigid']})", texts[1] + f" (stable from {found['elastic']})", verdict,
+    def stable_from(value):
+        return "unstable at the last value" if value is None else f"stable from {value:g}"
+
+    return (texts[0] + f" ({stable_from(found['rigid'])})", texts[1] + f" ({stable_from(found['elastic'])})", verdict,
             f"values {', '.join(f'{v:g}' for v in values)}: 'within' means within one study step of the paper's")
 
 
@@ -352,39 +369,60 @@ def _flap_factor_beta1_frequency(results):
             Verdict.SAME_TREND if holds else Verdict.NOT_REPRODUCED, "at inflow ratio 0.1, nu_beta factor 1.5")
 
 
+def both(label: str, kind: Measure, paper_rigid: float | None = None,
+         paper_elastic: float | None = None) -> tuple[JudgedQuantity, ...]:
+    """The quantity ``kind`` of mode ``label`` in both analyses, with the paper's numbers where it gives them."""
+    return (JudgedQuantity("rigid", label, kind, paper_rigid), JudgedQuantity("elastic", label, kind, paper_elastic))
+
+
 STATEMENTS = (
     PaperStatement("torsion-divergence", "Wing torsion 1/rev divergence (IV, Figs. 4-5)", "elastic 1.22, rigid 1.26",
-                   _baseline_boundary("t", 1.26, 1.22)),
+                   _baseline_boundary("t", 1.26, 1.22),
+                   both("t", Measure.BOUNDARY, 1.26, 1.22)),
     PaperStatement("chord-flutter", "Wing chord instability (IV, Fig. 6)", "elastic 1.38, rigid 1.18",
-                   _baseline_boundary("c", 1.18, 1.38)),
+                   _baseline_boundary("c", 1.18, 1.38),
+                   both("c", Measure.BOUNDARY, 1.18, 1.38)),
     PaperStatement("beam-stable", "The wing beam mode is stable; with elastic blades its damping falls at high inflow, "
                    "with rigid blades it keeps rising (IV, Figs. 4b, 5b)", "stable; falls above ~1.4 / rises",
-                   _beam_stable_elastic_damping_falls),
+                   _beam_stable_elastic_damping_falls,
+                   both("b", Measure.BOUNDARY) + both("b", Measure.DECAY_FALL_ABOVE_1)),
     PaperStatement("chord-peak", "The chord damping peak near lambda 0.2 (interaction with zeta1) is larger in the "
-                   "elastic analysis (Fig. 6)", "elastic peak > rigid peak", _chord_peak_larger_elastic),
+                   "elastic analysis (Fig. 6)", "elastic peak > rigid peak", _chord_peak_larger_elastic,
+                   both("c", Measure.PEAK_DECAY_LOW_INFLOW)),
     PaperStatement("zeta1-damping", "zeta1 is stable in both and better damped in the elastic analysis (IV)",
-                   "elastic > rigid", _zeta1_better_damped_elastic),
+                   "elastic > rigid", _zeta1_better_damped_elastic,
+                   both("zeta1", Measure.MEAN_DECAY)),
     PaperStatement("eib-chord", "EI_b: a mild effect on the chord mode (rigid); the elastic chord boundary falls "
                    "suddenly to 1.15 at EI_b 1.2 and rises below it (V.A, Fig. 7)", "rigid mild; elastic 1.15 at 1.2",
-                   _eib_rigid_mild_elastic_jump),
+                   _eib_rigid_mild_elastic_jump,
+                   both("c", Measure.BOUNDARY)),
     PaperStatement("eic-chord", "A softer wing in chord makes the chord mode more stable (V.A, Fig. 8)",
-                   "both analyses", _eic_chord_more_stable_when_softer),
+                   "both analyses", _eic_chord_more_stable_when_softer,
+                   both("c", Measure.BOUNDARY)),
     PaperStatement("gj-torsion", "A softer wing in torsion lowers the torsion divergence significantly (V.A, Fig. 9)",
-                   "both analyses", _gj_torsion_falls),
+                   "both analyses", _gj_torsion_falls,
+                   both("t", Measure.BOUNDARY)),
     PaperStatement("gj-beam", "At low GJ the beam mode becomes unstable in the elastic analysis only (Fig. 9)",
-                   "elastic only", _gj_beam_unstable_elastic_only),
+                   "elastic only", _gj_beam_unstable_elastic_only,
+                   both("b", Measure.BOUNDARY)),
     PaperStatement("gj-chord", "Elastic: the chord mode does not become unstable below GJ factor 0.7 (Fig. 9)",
-                   "stable below 0.7", _gj_chord_stable_below_0_7),
+                   "stable below 0.7", _gj_chord_stable_below_0_7,
+                   (JudgedQuantity("elastic", "c", Measure.BOUNDARY),)),
     PaperStatement("nub-chord", "Chord stability first falls then rises with the flap frequency factor (V.B, Fig. 10)",
-                   "both analyses", _nub_chord_falls_then_rises),
+                   "both analyses", _nub_chord_falls_then_rises,
+                   both("c", Measure.BOUNDARY)),
     PaperStatement("nub-torsion", "The torsion mode is stable beyond nu_beta factor 1.6 (rigid) and 1.9 (elastic) "
-                   "(Fig. 10)", "rigid 1.6, elastic 1.9", _nub_torsion_stable_beyond),
+                   "(Fig. 10)", "rigid 1.6, elastic 1.9", _nub_torsion_stable_beyond,
+                   both("t", Measure.BOUNDARY)),
     PaperStatement("nub-zeta1", "Rigid: beyond nu_beta factor 2.0 the zeta1 mode is unstable instead of the chord "
-                   "mode (Fig. 10)", "zeta1 critical", _nub_zeta1_critical_rigid),
+                   "mode (Fig. 10)", "zeta1 critical", _nub_zeta1_critical_rigid,
+                   (JudgedQuantity("rigid", "zeta1", Measure.BOUNDARY),)),
     PaperStatement("nuz-differences", "The lag frequency factor gives significantly different boundaries in the two "
-                   "analyses (V.B, Fig. 13)", "significant differences", _nuz_analyses_differ),
+                   "analyses (V.B, Fig. 13)", "significant differences", _nuz_analyses_differ,
+                   both("c", Measure.BOUNDARY)),
     PaperStatement("precone-torsion", "Precone lowers the torsion boundary slightly (elastic, V.C, Fig. 14)",
-                   "slightly lower", _precone_lowers_torsion),
+                   "slightly lower", _precone_lowers_torsion,
+                   (JudgedQuantity("elastic", "t", Measure.BOUNDARY),)),
     PaperStatement("flap-factor-beta1", "At nu_beta factor 1.5 the beta1 frequency at lambda 0.1 is lower with "
                    "elastic blades (Figs. 11-12)", "elastic < rigid", _flap_factor_beta1_frequency),
 )

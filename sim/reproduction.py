@@ -7,7 +7,9 @@ models:
 - the baseline sweeps of Figs. 4-6 (frequency and damping versus inflow ratio; the chord damping overlay);
 - the parametric studies of Figs. 7-10, 13 and 14 (critical inflow ratios against EI_b, EI_c, GJ, nu_beta,
   nu_zeta and precone), both analyses overlaid;
-- the sweeps at nu_beta factor 1.5 of Figs. 11-12.
+- the sweeps at nu_beta factor 1.5 of Figs. 11-12;
+- the sensitivity of the baseline modes to each assumed input (``sim.input_sensitivity``), the measured part of the
+  reason given for every statement not reproduced.
 
 The paper's figures are not in its text, so the ranges of its studies are not known: ``ReproductionPlan`` holds the
 ranges used here. What the paper states is evaluated from these results by ``sim.paper_statements``.
@@ -23,6 +25,7 @@ import numpy as np
 from sim.config import load_config_text
 from sim.errors import WhirlflutterError
 from sim.execution import Executor
+from sim.input_sensitivity import ASSUMED_INPUTS, AssumedInput, InputSensitivity, input_sensitivity
 from sim.models import build_model
 from sim.parametric import ParametricStudy, parametric_study
 from sim.point_cache import PointCache
@@ -44,14 +47,17 @@ class StudySpec:
 
 @dataclass(frozen=True)
 class ReproductionPlan:
-    """What is computed: inflow ratios of the baseline sweeps and of the studies, the studies, and the nu_beta factor
-    of Figs. 11-12. ``full`` is the paper's set; ``quick`` a coarse one for a first look (and the tests)."""
+    """What is computed: inflow ratios of the baseline sweeps and of the studies, the studies, the nu_beta factor
+    of Figs. 11-12, and the assumed inputs of the sensitivity with its inflow ratios (no inputs: no sensitivity).
+    ``full`` is the paper's set; ``quick`` a coarse one for a first look (and the tests)."""
 
     baseline_inflow: tuple[float, ...]
     study_inflow: tuple[float, ...]
     studies: tuple[StudySpec, ...]
     flap_factor_inflow: tuple[float, ...]
     flap_factor: float = 1.5
+    sensitivity_inputs: tuple[AssumedInput, ...] = ()
+    sensitivity_inflow: tuple[float, ...] = ()
 
     @classmethod
     def full(cls) -> ReproductionPlan:
@@ -72,6 +78,8 @@ class ReproductionPlan:
                 StudySpec("14", "rotor.precone_deg", (0.0, 1.0, 2.0, 2.5, 3.0), title="precone [deg]"),
             ),
             flap_factor_inflow=tuple(np.round(np.arange(0.05, 1.6001, 0.05), 10)),
+            sensitivity_inputs=ASSUMED_INPUTS,
+            sensitivity_inflow=tuple(np.round(np.arange(0.05, 1.7001, 0.05), 10)),
         )
 
     @classmethod
@@ -83,6 +91,8 @@ class ReproductionPlan:
             studies=tuple(StudySpec(s.figure, s.parameter, (s.values[0], 1.0 if 1.0 in s.values else s.values[1],
                                                             s.values[-1]), s.unit, s.title) for s in full.studies),
             flap_factor_inflow=tuple(np.round(np.arange(0.05, 1.6001, 0.1), 10)),
+            sensitivity_inputs=full.sensitivity_inputs[:2],
+            sensitivity_inflow=tuple(np.round(np.arange(0.1, 1.7001, 0.1), 10)),
         )
 
 
@@ -97,13 +107,14 @@ class Configuration:
 
 @dataclass(frozen=True, eq=False)
 class ConfigurationResults:
-    """Everything computed for one configuration: per model the baseline sweep and the nu_beta 1.5 sweep, and the
-    studies (both models in each)."""
+    """Everything computed for one configuration: per model the baseline sweep and the nu_beta 1.5 sweep, the
+    studies (both models in each) and the sensitivity to the assumed inputs (None when the plan has none)."""
 
     configuration: Configuration
     baseline: tuple[SweepResult, ...]
     flap_factor: tuple[SweepResult, ...]  # at the plan's nu_beta factor
     studies: tuple[ParametricStudy, ...]
+    sensitivity: InputSensitivity | None = None
 
     def baseline_sweep(self, model: str) -> SweepResult:
         return _of_model(self.baseline, model)
@@ -148,7 +159,12 @@ def reproduce(configurations, plan: ReproductionPlan, *, executor: Executor | No
             if not study.complete:
                 raise KeyboardInterrupt
             studies.append(study)
-        results.append(ConfigurationResults(configuration, tuple(baseline), tuple(flap), tuple(studies)))
+        sensitivity = None
+        if plan.sensitivity_inputs:
+            sensitivity = input_sensitivity(configuration.config_toml, plan.sensitivity_inputs,
+                                            plan.sensitivity_inflow, executor=executor, cache=cache, progress=say)
+        results.append(ConfigurationResults(configuration, tuple(baseline), tuple(flap), tuple(studies),
+                                            sensitivity))
     return tuple(results)
 
 

@@ -171,6 +171,12 @@ class RigidBladeModel:
         """The constructor's choices beyond the parameters (they change the analyses: part of a cache key)."""
         return (("vacuum", self.vacuum),)
 
+    @property
+    def analysed_parameters(self) -> SystemParameters:
+        """The parameters that enter this model's analyses (part of a cache key): all but the elastic-blade group,
+        which no part of the rigid-blade model reads (so configurations differing only there share rigid points)."""
+        return replace(self.parameters, elastic_blade=None)
+
     def tracking_map(self) -> np.ndarray:
         """(n, n) map of a displacement perturbation to the coordinates used to follow modes from point to point
         (``sim.mode_naming``): every coordinate itself, translations per rotor radius."""

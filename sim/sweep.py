@@ -65,10 +65,11 @@ class PointTask:
 
 
 def model_fingerprint(model) -> str:
-    """What makes a model's analyses differ: its kind, parameters and options (``model.options``)."""
+    """What makes a model's analyses differ: its kind, the parameters it reads (``model.analysed_parameters``) and its
+    options (``model.options``)."""
     digest = hashlib.sha256()
     digest.update(model.name.encode())
-    digest.update(pickle.dumps(model.parameters, protocol=4))
+    digest.update(pickle.dumps(model.analysed_parameters, protocol=4))
     digest.update(repr(model.options).encode())
     return digest.hexdigest()
 

@@ -5,8 +5,15 @@ with both analyses' values and a verdict (``sim.paper_statements``), for every c
 ``report.html`` (the figures embedded), ``report.json`` ({"statements": [{"id", "statement", "paper", "rigid",
 "elastic", "verdict", "note", "configuration"}], "calibrations": [{"configuration", "description",
 "reproduced": [ids], "not_reproduced": [ids], "critical_inflow_ratio": {...}}], "across_configurations": [{"id",
-"paper", "configurations": {name: {"verdict", "rigid", "elastic"}}}]}) and the figures as PNG
-(``figures/<configuration>-fig<N>.png``).
+"paper", "configurations": {name: {"verdict", "rigid", "elastic"}}}], "reasons": [{"configuration", "id", "text",
+"quantities": [{"model", "label", "measure", "reference", "factor_to_paper", "strongest": [{"input", "factor",
+"reference", "perturbed", "change"}]}], "other_configurations": {name: verdict}}], "sensitivity": [{"configuration",
+"input", "factor", "source", "changes": [{"model", "label", "measure", "reference", "perturbed", "change"}]}]}) and
+the figures as PNG (``figures/<configuration>-fig<N>.png``). In the JSON a boundary below the start of the range is
+the string "unstable from the start", a stable mode's boundary null.
+
+Every statement not reproduced (or whose number is missed) gets its measured reason (``sim.statement_reasons``), and every configuration the
+table of its sensitivity to the assumed inputs: each judged quantity with each input changed by +20 % alone.
 """
 
 from __future__ import annotations
@@ -14,8 +21,11 @@ from __future__ import annotations
 import base64
 import html
 import json
+import math
 
-from sim.paper_statements import StatementResult, Verdict
+from sim.input_sensitivity import InputSensitivity, MeasuredChange, Measure
+from sim.paper_statements import STATEMENTS, StatementResult, Verdict
+from sim.statement_reasons import StatementReason, statement_reasons
 from sim.reproduction import ConfigurationResults, ReproductionPlan
 from viz.comparison_plots import plot_comparison_damping, plot_comparison_frequency
 from viz.figure_files import figure_png
@@ -91,6 +101,17 @@ def verdicts_across_configurations(all_results, statements) -> list[dict]:
     return list(rows.values())
 
 
+def verdict_counts(all_results, statements) -> list[tuple[str, dict]]:
+    """(configuration name, {verdict: number of statements}) per configuration, every verdict counted."""
+    counts = []
+    for results, evaluated in zip(all_results, statements):
+        count = {verdict: 0 for verdict in Verdict}
+        for item in evaluated:
+            count[item.verdict] += 1
+        counts.append((results.configuration.name, count))
+    return counts
+
+
 def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: float | None = None) -> dict:
     """{relative path: bytes or str} of the whole report (module docstring); ``statements[i]`` are those of
     ``all_results[i]``."""
@@ -106,9 +127,19 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
         markdown += [f"Computed in {wall_time:.0f} s.", ""]
     calibrations = []
     html_sections = []
+    reasons_json, sensitivity_json = [], []
+    all_reasons = statement_reasons(all_results, statements)
     across = verdicts_across_configurations(all_results, statements)
     names = [results.configuration.name for results in all_results]
     if len(names) > 1:
+        counts = verdict_counts(all_results, statements)
+        markdown += ["## Verdict counts per configuration", "",
+                     "| configuration | " + " | ".join(v.value for v in Verdict) + " |", "|---|" + "---|" * len(Verdict)]
+        markdown += [f"| {name} | " + " | ".join(str(count[v]) for v in Verdict) + " |" for name, count in counts]
+        markdown.append("")
+        html_sections.append("<h2>Verdict counts per configuration</h2>" + _html_rows(
+            ["configuration", *[v.value for v in Verdict]], [[name, *[count[v] for v in Verdict]]
+                                                             for name, count in counts]))
         markdown += ["## Verdicts in every configuration", "",
                      "A verdict that changes between configurations depends on what they differ in.", "",
                      "| id | paper | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
@@ -120,7 +151,7 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
         html_sections.append("<h2>Verdicts in every configuration</h2>" + _html_rows(
             ["id", "paper", *names], [[row["id"], row["paper"], *[row["configurations"].get(name, {}).get(
                 "verdict", "-") for name in names]] for row in across]))
-    for results, evaluated in zip(all_results, statements):
+    for results, evaluated, reasons in zip(all_results, statements, all_reasons):
         configuration = results.configuration
         markdown += [f"## {configuration.name}", "", configuration.description, ""]
         critical = _critical_summary(results)
@@ -132,9 +163,25 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
             markdown.append(f"| {item.identifier} | {item.statement} | {item.paper} | {item.rigid} | {item.elastic} | "
                             f"{item.verdict.value} | {item.note} |")
         markdown.append("")
-        figures = _figures(results, plan)
         section = [f"<h2>{html.escape(configuration.name)}</h2>", f"<p>{html.escape(configuration.description)}</p>",
                    _html_table(evaluated)]
+        if reasons:
+            markdown += ["### Why not reproduced, or the paper's number missed (measured)", ""]
+            markdown += [f"- **{reason.identifier}**: {reason.text()}" for reason in reasons]
+            markdown.append("")
+            section.append("<h3>Why not reproduced, or the paper's number missed (measured)</h3><ul>" + "".join(
+                f"<li><b>{html.escape(r.identifier)}</b>: {html.escape(r.text())}</li>" for r in reasons) + "</ul>")
+        reasons_json += [_reason_json(reason) for reason in reasons]
+        if results.sensitivity is not None:
+            header, rows = _sensitivity_rows(results.sensitivity)
+            markdown += [f"### Sensitivity to the assumed inputs (each +20 % alone; inflow ratios "
+                         f"{results.sensitivity.inflow_ratio[0]:g}-{results.sensitivity.inflow_ratio[-1]:g})", "",
+                         "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            markdown += ["| " + " | ".join(row) + " |" for row in rows]
+            markdown.append("")
+            section.append("<h3>Sensitivity to the assumed inputs (each +20 % alone)</h3>" + _html_rows(header, rows))
+            sensitivity_json += _sensitivity_json(configuration.name, results.sensitivity)
+        figures = _figures(results, plan)
         for file_name, caption, png in figures:
             files[f"figures/{file_name}"] = png
             markdown += [f"![{caption}](figures/{file_name})", ""]
@@ -148,6 +195,7 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
             "reproduced": [s.identifier for s in evaluated if s.verdict is Verdict.WITHIN_5_PERCENT],
             "same_trend": [s.identifier for s in evaluated if s.verdict is Verdict.SAME_TREND],
             "not_reproduced": [s.identifier for s in evaluated if s.verdict is Verdict.NOT_REPRODUCED],
+            "not_computed": [s.identifier for s in evaluated if s.verdict is Verdict.NOT_COMPUTED],
             "critical_inflow_ratio": critical,
         })
     files["report.md"] = "\n".join(markdown) + "\n"
@@ -161,10 +209,82 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
                        for results, evaluated in zip(all_results, statements) for item in evaluated],
         "calibrations": calibrations,
         "across_configurations": across,
+        "reasons": reasons_json,
+        "sensitivity": sensitivity_json,
         "wall_time_seconds": wall_time,
     }
     files["report.json"] = json.dumps(document, indent=1, allow_nan=False)
     return files
+
+
+def _judged_quantities():
+    """Every quantity a statement is judged on, once, in the order of the statements."""
+    found = []
+    for statement in STATEMENTS:
+        for quantity in statement.quantities:
+            plain = (quantity.model, quantity.label, quantity.measure)
+            if plain not in [(q.model, q.label, q.measure) for q in found]:
+                found.append(quantity)
+    return found
+
+
+def _sensitivity_rows(sensitivity: InputSensitivity) -> tuple[list[str], list[list[str]]]:
+    """One row per judged quantity: its value without change, then its value with each input changed (``-``: the
+    input does not enter that model)."""
+    header = ["quantity", "reference", *[f"{i.key} x{i.factor:g}" for i in sensitivity.inputs]]
+    rows = []
+    for quantity in _judged_quantities():
+        changes = {c.input_key: c for c in sensitivity.changes(quantity)}
+        if not changes:
+            continue
+        reference = next(iter(changes.values())).reference
+        row = [quantity.describe(), _measured(reference, quantity)]
+        for assumed in sensitivity.inputs:
+            change = changes.get(assumed.key)
+            row.append("-" if change is None else _measured(change.perturbed, quantity) + (
+                "" if change.change is None else f" ({change.change:+.4f})"))
+        rows.append(row)
+    return header, rows
+
+
+def _measured(value, quantity) -> str:
+    if value is None:
+        return "stable" if quantity.measure is Measure.BOUNDARY else "-"
+    return "<start" if value == -math.inf else f"{value:.4f}"
+
+
+def _json_number(value):
+    if value is None:
+        return None
+    return "unstable from the start" if value == -math.inf else value
+
+
+def _change_json(change: MeasuredChange) -> dict:
+    return {"input": change.input_key, "factor": change.factor, "reference": _json_number(change.reference),
+            "perturbed": _json_number(change.perturbed), "change": change.change}
+
+
+def _reason_json(reason: StatementReason) -> dict:
+    return {"configuration": reason.configuration, "id": reason.identifier, "text": reason.text(),
+            "quantities": [{"model": q.quantity.model, "label": q.quantity.label, "measure": q.quantity.measure.value,
+                            "reference": _json_number(q.reference), "factor_to_paper": q.factor_to_paper,
+                            "strongest": [_change_json(c) for c in q.strongest]} for q in reason.quantities],
+            "other_configurations": {name: verdict.value for name, verdict in reason.other_configurations}}
+
+
+def _sensitivity_json(configuration: str, sensitivity: InputSensitivity) -> list[dict]:
+    entries = []
+    for assumed in sensitivity.inputs:
+        changes = []
+        for quantity in _judged_quantities():
+            for change in sensitivity.changes(quantity):
+                if change.input_key == assumed.key:
+                    changes.append({"model": quantity.model, "label": quantity.label,
+                                    "measure": quantity.measure.value, "reference": _json_number(change.reference),
+                                    "perturbed": _json_number(change.perturbed), "change": change.change})
+        entries.append({"configuration": configuration, "input": assumed.key, "factor": assumed.factor,
+                        "source": assumed.source, "changes": changes})
+    return entries
 
 
 def _format(value) -> str:

@@ -12,20 +12,20 @@ from sim.sweep import CriticalInflow, ModeCurve, SweepResult
 RATIOS = np.round(np.arange(0.05, 1.6001, 0.05), 10)
 
 
-def _sweep(model: str, torsion: float, chord: float) -> SweepResult:
+def _sweep(model: str, torsion: float, chord: float, ratios=RATIOS) -> SweepResult:
     curves, critical = [], []
     for label, crossing, frequency, real in (("t", torsion, 1.0, True), ("c", chord, 0.54, False),
                                              ("b", None, 0.3, False), ("zeta1", None, 1.2, False),
                                              ("beta1", None, 0.8, False)):
         if crossing is None:
-            real_part = np.full(RATIOS.size, -0.02 - 0.01 * RATIOS)
+            real_part = np.full(ratios.size, -0.02 - 0.01 * ratios)
         else:
-            real_part = 0.1 * (RATIOS - crossing)
-        curves.append(ModeCurve(label, label, np.full(RATIOS.size, frequency), real_part, -real_part / frequency,
-                                np.full(RATIOS.size, real), np.full(RATIOS.size, np.nan)))
+            real_part = 0.1 * (ratios - crossing)
+        curves.append(ModeCurve(label, label, np.full(ratios.size, frequency), real_part, -real_part / frequency,
+                                np.full(ratios.size, real), np.full(ratios.size, np.nan)))
         critical.append(CriticalInflow(label, crossing, None if crossing is None else frequency, real, True, False,
                                        label))
-    return SweepResult(model, RATIOS, np.zeros(RATIOS.size), tuple(curves), tuple(critical), True, 0)
+    return SweepResult(model, ratios, np.zeros(ratios.size), tuple(curves), tuple(critical), True, 0)
 
 
 def _results(rigid: tuple[float, float], elastic: tuple[float, float]) -> ConfigurationResults:
@@ -66,7 +66,7 @@ def test_the_verdicts_across_configurations_show_what_a_statement_depends_on():
     one: the cross-configuration table gives each its own verdict and values."""
     from dataclasses import replace
 
-    from viz.reproduction_report import verdicts_across_configurations
+    from viz.reproduction_report import verdict_counts, verdicts_across_configurations
 
     first = _results(rigid=(1.26, 1.18), elastic=(1.22, 1.38))
     second = _results(rigid=(1.26, 1.18), elastic=(1.350, 1.217))
@@ -78,6 +78,11 @@ def test_the_verdicts_across_configurations_show_what_a_statement_depends_on():
     assert torsion["paper"] == {"verdict": "within 5 %", "rigid": "1.260", "elastic": "1.220"}
     assert torsion["other"] == {"verdict": "not reproduced", "rigid": "1.260", "elastic": "1.350"}
     assert rows["chord-flutter"]["configurations"]["other"]["verdict"] == "same trend"
+    counts = dict(verdict_counts([first, second], [evaluate_statements(first), evaluate_statements(second)]))
+    # the second moves torsion from within 5 % to not reproduced and chord from within 5 % to the same trend
+    assert counts["other"][Verdict.WITHIN_5_PERCENT] == counts["paper"][Verdict.WITHIN_5_PERCENT] - 2
+    assert counts["other"][Verdict.NOT_REPRODUCED] == counts["paper"][Verdict.NOT_REPRODUCED] + 1
+    assert sum(counts["other"].values()) == len(STATEMENTS)
 
 
 def _gj_study(rigid_failed: bool):
@@ -105,3 +110,16 @@ def test_a_study_value_that_failed_makes_its_statements_not_computed_and_unstabl
     assert computed.rigid == "t: <start, 1.100, 1.260" and computed.verdict is Verdict.SAME_TREND
     failed = _verdict(replace(base, studies=(_gj_study(rigid_failed=True),)), "gj-torsion")
     assert failed.verdict is Verdict.NOT_COMPUTED and "0.8 (trim did not converge)" in failed.note
+
+
+def test_a_baseline_grid_without_a_statements_window_leaves_it_not_computed():
+    """The chord-damping peak is judged over inflow ratios 0.1-0.4 and the zeta1 damping over 0.3-1.5: sweeps from
+    1.55 hold neither, so both statements are not computed (not judged on an empty window)."""
+    high = RATIOS[RATIOS >= 1.55]
+    sweeps = (_sweep("rigid", 1.26, 1.18, high), _sweep("elastic", 1.22, 1.38, high))
+    evaluated = {s.identifier: s for s in evaluate_statements(
+        ConfigurationResults(Configuration("high", "from 1.55", ""), sweeps, sweeps, ()))}
+    for identifier in ("chord-peak", "zeta1-damping"):
+        assert evaluated[identifier].verdict is Verdict.NOT_COMPUTED
+        assert "no inflow ratio in" in evaluated[identifier].note
+    assert evaluated["torsion-divergence"].verdict is Verdict.WITHIN_5_PERCENT

@@ -38,3 +38,26 @@ def test_interrupted_sweep_returns_the_points_computed():
     assert np.array_equal(result.inflow_ratio, [0.5, 0.6, 0.7])
     full = floquet_sweep(model, [0.5, 0.6, 0.7])
     assert np.allclose(result.curve("c").real_part_per_rev, full.curve("c").real_part_per_rev, rtol=0, atol=1e-12)
+
+
+def test_configurations_differing_only_in_the_elastic_blade_data_share_rigid_points_and_no_elastic_ones():
+    """The rigid-blade model reads no elastic-blade parameter (invariant): with the control-system torsion restraint
+    and another blade radius of gyration its analysis is bit-identical, so its cache key is the same; the
+    elastic-blade model's key changes."""
+    from dataclasses import replace
+
+    from sim.stability import analyze_point
+    from sim.sweep import model_fingerprint
+
+    parameters = load_config().parameters
+    from sim.parameters import TorsionRestraint
+
+    elastic_blade = parameters.elastic_blade
+    changed = replace(parameters, elastic_blade=replace(
+        elastic_blade, torsion_restraint=TorsionRestraint.CONTROL_SYSTEM_AT_PITCH_BEARING,
+        mass_radius_of_gyration=1.3 * elastic_blade.mass_radius_of_gyration))
+    first = analyze_point(build_model(parameters, "rigid"), 1.0).point
+    second = analyze_point(build_model(changed, "rigid"), 1.0).point
+    np.testing.assert_array_equal(first.multipliers, second.multipliers)
+    assert model_fingerprint(build_model(parameters, "rigid")) == model_fingerprint(build_model(changed, "rigid"))
+    assert model_fingerprint(build_model(parameters, "elastic")) != model_fingerprint(build_model(changed, "elastic"))

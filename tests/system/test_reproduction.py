@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 
+from sim.input_sensitivity import AssumedInput, JudgedQuantity, Measure
 from sim.paper_statements import STATEMENTS, Verdict, evaluate_statements
 from sim.point_cache import PointCache
 from sim.reproduction import ReproductionPlan, StudySpec, reproduce
@@ -20,6 +21,8 @@ PLAN = ReproductionPlan(  # the baseline grid holds every continuation point of 
     study_inflow=(1.1, 1.2, 1.3, 1.4),
     studies=(StudySpec("9", "wing.torsion_stiffness_factor", (0.8, 1.0), title="wing torsional stiffness GJ factor"),),
     flap_factor_inflow=(0.05, 0.1, 0.2),
+    sensitivity_inputs=(AssumedInput("pylon.pitch_inertia", 1.2, ("rigid", "elastic"), "calibrated"),),
+    sensitivity_inflow=(1.1, 1.2, 1.3, 1.4),
 )
 
 
@@ -94,3 +97,37 @@ def test_the_elastic_calibration_variant_gives_the_values_its_file_states():
     assert sweep.critical_inflow_ratio("t") == pytest.approx(1.2630, abs=1e-4)
     assert sweep.critical_inflow_ratio("c") == pytest.approx(1.4964, abs=1e-4)
     assert sweep.critical_inflow_ratio("b") == pytest.approx(1.3222, abs=1e-4)
+
+
+def test_the_sensitivity_changes_the_input_it_names_and_every_statement_not_reproduced_has_a_reason(reproduction):
+    """The sensitivity's pitch-inertia sweep (a configuration override in SI units) against a sweep of the same
+    parameters built independently (dataclasses.replace of the loaded baseline): the same rigid boundaries; and
+    report.json gives a measured reason for exactly the statements not reproduced (or their numbers missed), with the measured changes."""
+    from dataclasses import replace
+
+    from sim.config import load_config
+    from sim.models import build_model
+    from sim.parametric import STUDY_CRITICAL_TOLERANCE
+    from sim.sweep import floquet_sweep
+
+    results, statements, files = reproduction
+    parameters = load_config().parameters
+    changed = replace(parameters, pylon=replace(parameters.pylon, pitch_inertia=1.2 * parameters.pylon.pitch_inertia))
+    direct = floquet_sweep(build_model(changed, "rigid"), PLAN.sensitivity_inflow,
+                           critical_tolerance=STUDY_CRITICAL_TOLERANCE)
+    for label in ("t", "c"):
+        (change,) = results.sensitivity.changes(JudgedQuantity("rigid", label, Measure.BOUNDARY))
+        assert change.perturbed == direct.critical_inflow_ratio(label)
+        assert change.reference == results.sensitivity.reference_sweep("rigid").critical_inflow_ratio(label)
+        assert change.change is not None and abs(change.change) > 2 * STUDY_CRITICAL_TOLERANCE
+    document = json.loads(files["report.json"])
+    explained = [s.identifier for s in statements if s.verdict is Verdict.NOT_REPRODUCED or (
+        s.verdict is Verdict.SAME_TREND and s.identifier in ("torsion-divergence", "chord-flutter"))]
+    assert [r["id"] for r in document["reasons"]] == explained
+    for reason in document["reasons"]:
+        assert f"- **{reason['id']}**: {reason['text']}" in files["report.md"]
+    entry = document["sensitivity"][0]
+    assert entry["input"] == "pylon.pitch_inertia"
+    rigid_t = next(c for c in entry["changes"] if (c["model"], c["label"], c["measure"]) == (
+        "rigid", "t", Measure.BOUNDARY.value))
+    assert rigid_t["perturbed"] == direct.critical_inflow_ratio("t")

@@ -155,3 +155,27 @@ def test_an_interrupted_crosscheck_keeps_the_rows_done(tmp_path):
     document = json.loads((tmp_path / "run" / "crosscheck.json").read_text())
     assert document["complete"] is False and {row["inflow_ratio"] for row in document["rows"]} == {1.0}
     assert not (tmp_path / "run" / "crosscheck.png").exists()
+
+
+def test_reproduce_writes_its_report_and_names_the_statements_it_explains(tmp_path, capsys, monkeypatch):
+    """``whirl reproduce`` on a tiny plan (one configuration, no study): exit 0, report.md/html/json written with the
+    figures the command announced, and the statements the report explains (not reproduced, or the paper's number
+    missed) listed at the command line, the same as report.json's reasons."""
+    from sim.input_sensitivity import AssumedInput
+    from sim.reproduction import ReproductionPlan
+
+    tiny = ReproductionPlan(baseline_inflow=(0.05, 0.1), study_inflow=(0.1,), studies=(), flap_factor_inflow=(0.1,),
+                            sensitivity_inputs=(AssumedInput("wing.structural_loss_factor", 1.2, ("rigid", "elastic"),
+                                                             "calibrated"),),
+                            sensitivity_inflow=(0.05, 0.1))
+    monkeypatch.setattr(ReproductionPlan, "quick", classmethod(lambda cls: tiny))
+    out = tmp_path / "report"
+    code, stdout, _ = _main(capsys, "reproduce", "--quick", "--configurations", "baseline", "--out", out,
+                            "--workers", "1", "--no-cache")
+    assert code == 0, stdout
+    document = json.loads((out / "report.json").read_text())
+    explained = [f"{r['id']} ({next(s['verdict'] for s in document['statements'] if s['id'] == r['id'])})"
+                 for r in document["reasons"]]
+    assert explained and f"baseline: measured reasons in report.md for {', '.join(explained)}" in stdout
+    assert (out / "report.html").read_text().startswith("<!DOCTYPE html>")
+    assert len(list((out / "figures").iterdir())) == 10

@@ -63,6 +63,7 @@ def configuration(name: str):
 def run(arguments) -> int:
     from sim.paper_statements import evaluate_statements
     from sim.reproduction import ReproductionPlan, reproduce
+    from sim.statement_reasons import statement_reasons
     from viz.reproduction_report import report_files
 
     names = [n.strip() for n in arguments.configurations.split(",") if n.strip()]
@@ -98,12 +99,16 @@ def run(arguments) -> int:
             else:
                 outputs.stage_text(name, content)
         written = outputs.commit()
-    for results, evaluated in zip(results, statements):
-        print(f"{results.configuration.name}:")
+    for configuration_results, evaluated in zip(results, statements):
+        print(f"{configuration_results.configuration.name}:")
         print(f"  {'id':<20} {'verdict':<16} {'rigid':<28} {'elastic':<28} paper")
         for item in evaluated:
             print(f"  {item.identifier:<20} {item.verdict.value:<16} {item.rigid[:28]:<28} {item.elastic[:28]:<28} "
                   f"{item.paper}")
+    for configuration_results, reasons in zip(results, statement_reasons(results, statements)):
+        if reasons:
+            print(f"{configuration_results.configuration.name}: measured reasons in report.md for "
+                  + ", ".join(f"{r.identifier} ({r.verdict.value})" for r in reasons))
     print(f"reproduction in {wall:.0f} s; written: {out / 'report.md'}, report.html, report.json and "
           f"{len(written) - 3} figures")
     return 0

@@ -1,0 +1,120 @@
+"""The reason of a statement not reproduced is measured: synthetic sensitivity sweeps whose changes are known give
+the inputs that move a quantity, the linear factor that would reach the paper's number (closed form), the inputs
+below the resolution left out, a mode becoming unstable named first, and the verdicts of the other configurations
+(Singh & Chopra IV: elastic torsion 1/rev divergence 1.22)."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sim.input_sensitivity import AssumedInput, InputSensitivity, JudgedQuantity, Measure, measure
+from sim.paper_statements import Verdict, evaluate_statements
+from sim.parametric import ModelStudy, ParametricStudy
+from sim.reproduction import Configuration, ConfigurationResults
+from sim.statement_reasons import quantity_reason, statement_reasons
+from sim.sweep import CriticalInflow, ModeCurve, SweepResult
+
+RATIOS = np.round(np.arange(0.05, 1.6001, 0.05), 10)
+
+
+def _sweep(model: str, torsion: float, chord: float, beam: float | None = None) -> SweepResult:
+    curves, critical = [], []
+    for label, crossing, frequency, real in (("t", torsion, 1.0, True), ("c", chord, 0.54, False),
+                                             ("b", beam, 0.3, False), ("zeta1", None, 1.2, False),
+                                             ("beta1", None, 0.8, False)):
+        real_part = np.full(RATIOS.size, -0.02 - 0.01 * RATIOS) if crossing is None else 0.1 * (RATIOS - crossing)
+        curves.append(ModeCurve(label, label, np.full(RATIOS.size, frequency), real_part, -real_part / frequency,
+                                np.full(RATIOS.size, real), np.full(RATIOS.size, np.nan)))
+        critical.append(CriticalInflow(label, crossing, None if crossing is None else frequency, real, True, False,
+                                       label))
+    return SweepResult(model, RATIOS, np.zeros(RATIOS.size), tuple(curves), tuple(critical), True, 0)
+
+
+def _study(key: str, rigid: SweepResult | None, elastic: SweepResult) -> ParametricStudy:
+    models = [ModelStudy("elastic", (), (), (elastic,))]
+    if rigid is not None:
+        models.insert(0, ModelStudy("rigid", (), (), (rigid,)))
+    return ParametricStudy(key, None, np.array([1.0]), RATIOS, tuple(models), True)
+
+
+INPUTS = (AssumedInput("pylon.pitch_inertia", 1.2, ("rigid", "elastic"), "synthetic"),
+          AssumedInput("wing.structural_loss_factor", 1.2, ("rigid", "elastic"), "synthetic"),
+          AssumedInput("elastic_blade.mass_radius_of_gyration", 1.2, ("elastic",), "synthetic"))
+
+
+def _sensitivity() -> InputSensitivity:
+    """Reference: rigid t 1.26 / c 1.18, elastic t 1.35 / c 1.217 (beam stable). The pitch inertia moves elastic t
+    by -0.02 and c by +0.12; the loss factor moves elastic t by +0.0004 (below the resolution) and c by +0.009; the
+    radius of gyration (elastic only) makes the beam mode unstable at 1.5."""
+    reference = _study("pylon.pitch_inertia", _sweep("rigid", 1.26, 1.18), _sweep("elastic", 1.35, 1.217))
+    perturbed = (
+        _study("pylon.pitch_inertia", _sweep("rigid", 1.24, 1.28), _sweep("elastic", 1.33, 1.337)),
+        _study("wing.structural_loss_factor", _sweep("rigid", 1.26, 1.19), _sweep("elastic", 1.3504, 1.226)),
+        _study("elastic_blade.mass_radius_of_gyration", None, _sweep("elastic", 1.35, 1.217, beam=1.5)),
+    )
+    return InputSensitivity(RATIOS, INPUTS, reference, perturbed)
+
+
+def test_the_measures_of_a_sweep_are_its_closed_form_values():
+    """Stable modes with Re(s)/Omega = -(0.02 + 0.01 lambda): the decay rises with lambda, so it does not fall above
+    1 (0), its peak over 0.1-0.4 is 0.024 and its mean over 0.3-1.5 is 0.029; t crosses zero at 1.35."""
+    sweep = _sweep("elastic", 1.35, 1.217)
+    assert measure(sweep, "zeta1", Measure.DECAY_FALL_ABOVE_1) == pytest.approx(0.0, abs=1e-15)
+    assert measure(sweep, "zeta1", Measure.PEAK_DECAY_LOW_INFLOW) == pytest.approx(0.024)
+    assert measure(sweep, "zeta1", Measure.MEAN_DECAY) == pytest.approx(0.029)
+    assert measure(sweep, "t", Measure.BOUNDARY) == 1.35
+    assert measure(sweep, "b", Measure.BOUNDARY) is None
+    assert measure(sweep, "wing_yaw", Measure.BOUNDARY) is None
+
+
+def test_the_strongest_input_and_its_linear_factor_to_the_papers_number():
+    """Elastic t 1.35 -> 1.33 for x1.2: reaching 1.22 linearly takes 1 + 0.2 (1.22 - 1.35) / (-0.02) = 2.3; the loss
+    factor's +0.0004 lies below the resolution and is not named."""
+    reason = quantity_reason(_sensitivity(), JudgedQuantity("elastic", "t", Measure.BOUNDARY, 1.22))
+    assert [c.input_key for c in reason.strongest] == ["pylon.pitch_inertia"]
+    assert reason.factor_to_paper == pytest.approx(2.3)
+    assert "pylon.pitch_inertia x2.30" in reason.text() and "extrapolation" in reason.text()
+    other_way = quantity_reason(_sensitivity(), JudgedQuantity("elastic", "t", Measure.BOUNDARY, 1.50))
+    assert other_way.factor_to_paper == pytest.approx(-0.5)  # 1 + 0.2 (1.50 - 1.35) / (-0.02)
+    assert "lies the other way" in other_way.text()
+
+
+def test_a_quantity_no_input_moves_says_so_and_a_mode_turning_unstable_comes_first():
+    sensitivity = _sensitivity()
+    unmoved = quantity_reason(sensitivity, JudgedQuantity("rigid", "b", Measure.BOUNDARY))
+    assert not unmoved.moved and "moved by no assumed input" in unmoved.text()
+    beam = quantity_reason(sensitivity, JudgedQuantity("elastic", "b", Measure.BOUNDARY))
+    assert beam.strongest[0].input_key == "elastic_blade.mass_radius_of_gyration"
+    assert "stable -> 1.5000" in beam.text()
+    rigid_inputs = {c.input_key for c in sensitivity.changes(JudgedQuantity("rigid", "c", Measure.BOUNDARY))}
+    assert rigid_inputs == {"pylon.pitch_inertia", "wing.structural_loss_factor"}  # k_m is not in the rigid model
+    chord = quantity_reason(sensitivity, JudgedQuantity("elastic", "c", Measure.BOUNDARY, 1.38))
+    assert [c.input_key for c in chord.strongest] == ["pylon.pitch_inertia", "wing.structural_loss_factor"]
+    assert chord.strongest[0].change == pytest.approx(0.12)
+
+
+def test_reasons_are_given_for_the_statements_not_reproduced_with_the_other_configurations_verdicts():
+    """Configuration 'assumed' has elastic t 1.35 beyond rigid 1.26 (torsion-divergence not reproduced), 'paper' has
+    the paper's values (within 5 %): only 'assumed' gets a reason, which names the pitch inertia and says the
+    statement is within 5 % in 'paper'."""
+    def results(name, elastic):
+        sweeps = (_sweep("rigid", 1.26, 1.18), _sweep("elastic", *elastic))
+        return ConfigurationResults(Configuration(name, name, ""), sweeps, sweeps, (), _sensitivity())
+
+    assumed, paper = results("assumed", (1.35, 1.217)), results("paper", (1.22, 1.38))
+    statements = [evaluate_statements(assumed), evaluate_statements(paper)]
+    reasons_assumed, reasons_paper = statement_reasons([assumed, paper], statements)
+    torsion = next(r for r in reasons_assumed if r.identifier == "torsion-divergence")
+    assert "within 5 % in paper" in torsion.text()
+    assert "pylon.pitch_inertia" in torsion.text() and "elastic 1.350" in torsion.text()
+    assert "torsion-divergence" not in {r.identifier for r in reasons_paper}
+    not_reproduced = {s.identifier for s in statements[0] if s.verdict is Verdict.NOT_REPRODUCED}
+    # chord-flutter: elastic 1.217 beyond rigid 1.18 as in the paper, its 1.38 missed: the same trend, with a reason
+    assert {r.identifier for r in reasons_assumed} == not_reproduced | {"chord-flutter"}
+    chord = next(r for r in reasons_assumed if r.identifier == "chord-flutter")
+    assert chord.verdict is Verdict.SAME_TREND and "x1.27" in chord.text()  # 1 + 0.2 (1.38 - 1.217) / 0.12
+    without = statement_reasons([replace(assumed, sensitivity=None)], [statements[0]])[0]
+    assert all("no sensitivity" in r.text() for r in without)
+    assert math.isclose(torsion.quantities[1].reference, 1.35)
