@@ -8,7 +8,8 @@ with both analyses' values and a verdict (``sim.paper_statements``), for every c
 "paper", "configurations": {name: {"verdict", "rigid", "elastic"}}}], "reasons": [{"configuration", "id", "text",
 "quantities": [{"model", "label", "measure", "reference", "factor_to_paper", "strongest": [{"input", "factor",
 "reference", "perturbed", "change"}]}], "other_configurations": {name: verdict}}], "sensitivity": [{"configuration",
-"input", "factor", "source", "changes": [{"model", "label", "measure", "reference", "perturbed", "change"}]}]}) and
+"input", "factor", "source", "changes": [{"model", "label", "measure", "reference", "perturbed", "change"}]}],
+"caveats": [{"configuration", "sweep", "kind", "quantity", "inflow_ratio", "message"}]}) and
 the figures as PNG (``figures/<configuration>-fig<N>.png``). In the JSON a boundary below the start of the range is
 the string "unstable from the start", a stable mode's boundary null.
 
@@ -23,6 +24,7 @@ import html
 import json
 import math
 
+from sim.caveats import caveat_summary
 from sim.input_sensitivity import InputSensitivity, MeasuredChange, Measure
 from sim.paper_statements import STATEMENTS, StatementResult, Verdict
 from sim.statement_reasons import StatementReason, statement_reasons
@@ -101,6 +103,30 @@ def verdicts_across_configurations(all_results, statements) -> list[dict]:
     return list(rows.values())
 
 
+def configuration_sweeps(results: ConfigurationResults) -> list[tuple[str, object]]:
+    """(what it is, sweep) of every sweep a configuration's results hold: baseline, nu_beta factor, each study value
+    and each sensitivity sweep, per model."""
+    sweeps = [(f"{sweep.model}-blade baseline", sweep) for sweep in results.baseline]
+    sweeps += [(f"{sweep.model}-blade nu_beta factor sweep", sweep) for sweep in results.flap_factor]
+    for study in results.studies:
+        for model_study in study.models:
+            sweeps += [(f"{model_study.model}-blade study {study.parameter} = {value:g}", sweep)
+                       for value, sweep in zip(study.values, model_study.sweeps) if sweep is not None]
+    if results.sensitivity is not None:
+        sensitivity = results.sensitivity
+        for label, study in (("reference", sensitivity.reference), *[
+                (f"{i.key} x{i.factor:g}", s) for i, s in zip(sensitivity.inputs, sensitivity.perturbed)]):
+            sweeps += [(f"{m.model}-blade sensitivity {label}", m.sweeps[0]) for m in study.models
+                       if m.sweeps and m.sweeps[0] is not None]
+    return sweeps
+
+
+def caveat_lines(results: ConfigurationResults) -> list[str]:
+    """One line per sweep and kind of caveat (``sim.caveats.caveat_summary``): every shortfall behind the values."""
+    return [f"{name}: {line}" for name, sweep in configuration_sweeps(results)
+            for line in caveat_summary(sweep.caveats)]
+
+
 def verdict_counts(all_results, statements) -> list[tuple[str, dict]]:
     """(configuration name, {verdict: number of statements}) per configuration, every verdict counted."""
     counts = []
@@ -127,7 +153,7 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
         markdown += [f"Computed in {wall_time:.0f} s.", ""]
     calibrations = []
     html_sections = []
-    reasons_json, sensitivity_json = [], []
+    reasons_json, sensitivity_json, caveats_json = [], [], []
     all_reasons = statement_reasons(all_results, statements)
     across = verdicts_across_configurations(all_results, statements)
     names = [results.configuration.name for results in all_results]
@@ -181,6 +207,13 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
             markdown.append("")
             section.append("<h3>Sensitivity to the assumed inputs (each +20 % alone)</h3>" + _html_rows(header, rows))
             sensitivity_json += _sensitivity_json(configuration.name, results.sensitivity)
+        caveats = caveat_lines(results)
+        markdown += [f"### Caveats ({len(caveats)})", ""] + ([f"- {line}" for line in caveats] or [
+            "No sweep of this configuration has a caveat (every iteration converged, every boundary refined)."]) + [""]
+        section.append(f"<h3>Caveats ({len(caveats)})</h3><ul>" + "".join(
+            f"<li>{html.escape(line)}</li>" for line in caveats) + "</ul>")
+        caveats_json += [dict(caveat.to_json(), configuration=configuration.name, sweep=name)
+                         for name, sweep in configuration_sweeps(results) for caveat in sweep.caveats]
         figures = _figures(results, plan)
         for file_name, caption, png in figures:
             files[f"figures/{file_name}"] = png
@@ -211,6 +244,7 @@ def report_files(all_results, statements, plan: ReproductionPlan, *, wall_time: 
         "across_configurations": across,
         "reasons": reasons_json,
         "sensitivity": sensitivity_json,
+        "caveats": caveats_json,
         "wall_time_seconds": wall_time,
     }
     files["report.json"] = json.dumps(document, indent=1, allow_nan=False)

@@ -64,7 +64,7 @@ def run(arguments) -> int:
     from sim.paper_statements import evaluate_statements
     from sim.reproduction import ReproductionPlan, reproduce
     from sim.statement_reasons import statement_reasons
-    from viz.reproduction_report import report_files
+    from viz.reproduction_report import caveat_lines, report_files
 
     names = [n.strip() for n in arguments.configurations.split(",") if n.strip()]
     if not names or len(set(names)) != len(names):
@@ -106,6 +106,10 @@ def run(arguments) -> int:
             print(f"  {item.identifier:<20} {item.verdict.value:<16} {item.rigid[:28]:<28} {item.elastic[:28]:<28} "
                   f"{item.paper}")
     for configuration_results, reasons in zip(results, statement_reasons(results, statements)):
+        caveats = caveat_lines(configuration_results)
+        if caveats:
+            print(f"WARNING: {configuration_results.configuration.name}: {len(caveats)} caveats behind the values "
+                  f"(listed in report.md), e.g. {caveats[0]}")
         if reasons:
             print(f"{configuration_results.configuration.name}: measured reasons in report.md for "
                   + ", ".join(f"{r.identifier} ({r.verdict.value})" for r in reasons))
