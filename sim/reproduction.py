@@ -88,12 +88,19 @@ class ReproductionPlan:
         return cls(
             baseline_inflow=tuple(np.round(np.arange(0.05, 1.6001, 0.05), 10)),
             study_inflow=tuple(np.round(np.arange(0.8, 1.7001, 0.1), 10)),
-            studies=tuple(StudySpec(s.figure, s.parameter, (s.values[0], 1.0 if 1.0 in s.values else s.values[1],
-                                                            s.values[-1]), s.unit, s.title) for s in full.studies),
+            studies=tuple(StudySpec(s.figure, s.parameter, _three_values(s.values), s.unit, s.title)
+                          for s in full.studies),
             flap_factor_inflow=tuple(np.round(np.arange(0.05, 1.6001, 0.1), 10)),
             sensitivity_inputs=full.sensitivity_inputs[:2],
             sensitivity_inflow=tuple(np.round(np.arange(0.1, 1.7001, 0.1), 10)),
         )
+
+
+def _three_values(values: tuple[float, ...]) -> tuple[float, ...]:
+    """The first, a middle and the last of a study's values, distinct: the baseline 1.0 when it lies inside."""
+    inner = values[1:-1]
+    middle = 1.0 if 1.0 in inner else inner[len(inner) // 2]
+    return values[0], middle, values[-1]
 
 
 @dataclass(frozen=True)

@@ -131,3 +131,15 @@ def test_the_sensitivity_changes_the_input_it_names_and_every_statement_not_repr
     rigid_t = next(c for c in entry["changes"] if (c["model"], c["label"], c["measure"]) == (
         "rigid", "t", Measure.BOUNDARY.value))
     assert rigid_t["perturbed"] == direct.critical_inflow_ratio("t")
+
+
+def test_the_quick_plan_keeps_three_distinct_values_of_every_study_with_its_ends():
+    """A quick study repeated the baseline value (nu_beta factors 1, 1, 2.2): three distinct values, the full
+    plan's first and last among them, the baseline 1.0 where the full plan has it inside."""
+    full, quick = ReproductionPlan.full(), ReproductionPlan.quick()
+    for full_spec, quick_spec in zip(full.studies, quick.studies):
+        values = quick_spec.values
+        assert len(set(values)) == 3 and values[0] == full_spec.values[0] and values[-1] == full_spec.values[-1]
+        assert set(values) <= set(full_spec.values)
+        if 1.0 in full_spec.values[1:-1]:
+            assert 1.0 in values
