@@ -87,20 +87,20 @@ class JudgedQuantity:
 
 
 def measure(sweep: SweepResult, label: str, kind: Measure) -> float | None:
-    """``kind`` of mode ``label`` in ``sweep`` (None where the sweep has no such value: a stable mode's boundary, a
-    window outside the sweep's range, a mode the model does not have)."""
+    """``kind`` of mode ``label`` in ``sweep``: None where the sweep has no such value (a stable mode's boundary, a
+    window outside the sweep's range), NaN where the sweep has no mode of that name."""
     if kind is Measure.BOUNDARY:
         try:
             entry = sweep.critical_entry(label)
         except ModeNotFoundError:
-            return None
+            return math.nan
         if entry.unstable_from_start:
             return -math.inf
         return entry.inflow_ratio
     try:
         decay = -np.asarray(sweep.curve(label).real_part_per_rev, dtype=float)
     except ModeNotFoundError:
-        return None
+        return math.nan
     ratio = np.asarray(sweep.inflow_ratio, dtype=float)
     if kind is Measure.DECAY_FALL_ABOVE_1:
         window = ratio >= 1.0 - 1e-9
@@ -144,6 +144,8 @@ class MeasuredChange:
         def text(value):
             if value is None:
                 return "stable" if self.quantity.measure is Measure.BOUNDARY else "-"
+            if math.isnan(value):
+                return "no such mode"
             return "<start" if value == -math.inf else f"{value:.4f}"
         change = self.change
         return (f"{self.input_key} x{self.factor:g}: {text(self.reference)} -> {text(self.perturbed)}"

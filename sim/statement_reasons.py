@@ -49,8 +49,8 @@ class QuantityReason:
 
     def text(self) -> str:
         quantity = self.quantity
-        value = ("stable" if self.reference is None else "<start" if self.reference == -math.inf
-                 else f"{self.reference:.4f}")
+        value = ("stable" if self.reference is None else "no such mode" if math.isnan(self.reference)
+                 else "<start" if self.reference == -math.inf else f"{self.reference:.4f}")
         head = f"{quantity.describe()} {value}"
         if not self.strongest:
             return (f"{head}: moved by no assumed input (each +20 %) by more than "
@@ -99,9 +99,13 @@ def quantity_reason(sensitivity: InputSensitivity, quantity: JudgedQuantity) -> 
     reference = changes[0].reference if changes else None
     resolution = RESOLUTION[quantity.measure]
 
+    def status(value):  # stable / unstable from the start / no such mode / a number
+        if value is None or math.isnan(value) or value == -math.inf:
+            return repr(value)
+        return "number"
+
     def status_changed(change: MeasuredChange) -> bool:
-        return (change.reference is None) != (change.perturbed is None) or (
-            (change.reference == -math.inf) != (change.perturbed == -math.inf))
+        return status(change.reference) != status(change.perturbed)
 
     moved = [c for c in changes if status_changed(c) or (c.change is not None and abs(c.change) > resolution)]
     moved.sort(key=lambda c: (not status_changed(c), -abs(c.change or 0.0)))

@@ -11,7 +11,7 @@ with both analyses' values and a verdict (``sim.paper_statements``), for every c
 "input", "factor", "source", "changes": [{"model", "label", "measure", "reference", "perturbed", "change"}]}],
 "caveats": [{"configuration", "sweep", "kind", "quantity", "inflow_ratio", "message"}]}) and
 the figures as PNG (``figures/<configuration>-fig<N>.png``). In the JSON a boundary below the start of the range is
-the string "unstable from the start", a stable mode's boundary null.
+the string "unstable from the start", a stable mode's boundary null, a mode the sweep does not have "no such mode".
 
 Every statement not reproduced (or whose number is missed) gets its measured reason (``sim.statement_reasons``), and every configuration the
 table of its sensitivity to the assumed inputs: each judged quantity with each input changed by +20 % alone.
@@ -284,12 +284,16 @@ def _sensitivity_rows(sensitivity: InputSensitivity) -> tuple[list[str], list[li
 def _measured(value, quantity) -> str:
     if value is None:
         return "stable" if quantity.measure is Measure.BOUNDARY else "-"
+    if math.isnan(value):
+        return "no such mode"
     return "<start" if value == -math.inf else f"{value:.4f}"
 
 
 def _json_number(value):
     if value is None:
         return None
+    if math.isnan(value):
+        return "no such mode"
     return "unstable from the start" if value == -math.inf else value
 
 

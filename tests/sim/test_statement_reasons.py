@@ -66,7 +66,22 @@ def test_the_measures_of_a_sweep_are_its_closed_form_values():
     assert measure(sweep, "zeta1", Measure.MEAN_DECAY) == pytest.approx(0.029)
     assert measure(sweep, "t", Measure.BOUNDARY) == 1.35
     assert measure(sweep, "b", Measure.BOUNDARY) is None
-    assert measure(sweep, "wing_yaw", Measure.BOUNDARY) is None
+    assert math.isnan(measure(sweep, "wing_yaw", Measure.BOUNDARY))  # no such mode: not "stable"
+    assert math.isnan(measure(sweep, "wing_yaw", Measure.MEAN_DECAY))
+
+
+def test_a_mode_missing_from_a_perturbed_sweep_is_said_and_ranked_as_a_change_of_status():
+    """With the loss factor changed the synthetic elastic sweep has no mode b: the reason says "no such mode" (a
+    missing mode read as stable would hide a naming failure) and ranks it first, before the size of any change."""
+    sensitivity = _sensitivity()
+    beamless = _sweep("elastic", 1.3504, 1.226)
+    beamless = replace(beamless, modes=tuple(m for m in beamless.modes if m.label != "b"),
+                       critical=tuple(c for c in beamless.critical if c.label != "b"))
+    perturbed = (sensitivity.perturbed[0], _study("wing.structural_loss_factor", _sweep("rigid", 1.26, 1.19), beamless),
+                 sensitivity.perturbed[2])
+    reason = quantity_reason(replace(sensitivity, perturbed=perturbed), JudgedQuantity("elastic", "b", Measure.BOUNDARY))
+    assert reason.strongest[0].input_key == "wing.structural_loss_factor"
+    assert "stable -> no such mode" in reason.text()
 
 
 def test_the_strongest_input_and_its_linear_factor_to_the_papers_number():
