@@ -1,5 +1,5 @@
 """The elastic-blade model (paper II.C): two-bladed teetering rotor of elastic blades on the pylon and wing, as one
-nonlinear residual with the same contract as ``sim.rigid_blade_model.RigidBladeModel``.
+nonlinear residual with the contract of every model, ``sim.models.ProprotorModel``.
 
 Coordinates (``sim.dofs.elastic_blade_layout``): the six wing-tip DOFs, ``rotor_azimuth``, ``teeter`` beta_T, then
 per blade m its modal coordinates ``mode_<k>_<m>`` eta_k (k = 1 .. mode_count).
@@ -98,14 +98,13 @@ from sim.beam_element import (
     shape_functions,
 )
 from sim.caveats import Caveat
-from sim.dofs import DofKind, DofLayout, elastic_blade_layout
+from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout
 from sim.errors import WhirlflutterError
 from sim.frames import hub_rotating
 from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, HubType, SystemParameters
 from sim.rigid_blade_model import (
     AERODYNAMIC_STATIONS,
     OperatingPoint,
-    RigidBladeModel,
     RotorLoads,
     SceneGeometry,
 )
@@ -767,8 +766,9 @@ class ElasticBladeModel:
         return self._shared.blade_second_moment
 
     def blade_passage_symmetry(self) -> np.ndarray:
-        """As ``RigidBladeModel.blade_passage_symmetry``: modal coordinates shift by one blade, teeter changes sign."""
-        return RigidBladeModel.blade_passage_symmetry(self)
+        """The signed permutation of one blade passage (``sim.dofs.blade_passage_symmetry``): modal coordinates
+        shift by one blade, teeter changes sign."""
+        return blade_passage_symmetry(self.layout, self.blade_count)
 
     @property
     def trim_coordinates(self) -> tuple[int, ...]:

@@ -65,14 +65,13 @@ def linearize(model, trim_displacement: np.ndarray, *, azimuth_samples: int = DE
 
 
 def _usable_passages(model, trim_displacement, azimuth_samples: int, period_fraction: float) -> int:
-    """Blade passages per revolution whose symmetry may fill the samples: N_b when the model states its symmetry,
-    the samples divide evenly and the trim state is itself symmetric (S q* = q*); 1 otherwise."""
-    symmetry = getattr(model, "blade_passage_symmetry", None)
+    """Blade passages per revolution whose symmetry may fill the samples: N_b when the samples divide evenly and the
+    trim state is itself symmetric (S q* = q*, S the model's ``blade_passage_symmetry``); 1 otherwise."""
     blades = model.blade_count
-    if symmetry is None or period_fraction != 1.0 or blades < 2 or azimuth_samples % blades:
+    if period_fraction != 1.0 or blades < 2 or azimuth_samples % blades:
         return 1
     q = np.asarray(trim_displacement, dtype=float)
-    if np.max(np.abs(symmetry() @ q - q)) > 1e-9 * max(1.0, np.max(np.abs(q))):
+    if np.max(np.abs(model.blade_passage_symmetry() @ q - q)) > 1e-9 * max(1.0, np.max(np.abs(q))):
         return 1
     return blades
 

@@ -87,9 +87,9 @@ def label_groups(model) -> tuple[LabelGroup, ...]:
         weight[np.ix_(indices, indices)] = rotor_weight * (block if k > 1 else np.eye(1))
         return LabelGroup(label, LABEL_NAMES[label], weight)
 
-    rotor_weights = getattr(model, "rotor_label_weights", None)
+    rotor_weights = model.rotor_label_weights()
     if rotor_weights is not None:  # a model with its own rotor coordinates (the elastic blade modes)
-        groups.extend(LabelGroup(label, LABEL_NAMES[label], weight) for label, weight in rotor_weights())
+        groups.extend(LabelGroup(label, LABEL_NAMES[label], weight) for label, weight in rotor_weights)
     else:
         if model.teetering:
             groups.append(rotor_group("beta0", [layout.index("coning")], True))

@@ -28,7 +28,7 @@ import numpy as np
 from sim import jets
 from sim.aerodynamics import SectionAerodynamics
 from sim.caveats import Caveat, CaveatKind
-from sim.dofs import DofKind, DofLayout, rigid_blade_layout
+from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout
 from sim.frames import hub_rotating
 from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, HubType, SystemParameters
 from sim.system_parts import (
@@ -207,23 +207,16 @@ class RigidBladeModel:
         return self._shared.properties.blade_second_moment
 
     def blade_passage_symmetry(self) -> np.ndarray:
-        """Signed permutation S with R(t + T/N_b, S q, S qdot, S qddot) = S R(t, q, qdot, qddot), T = 2 pi / Omega.
+        """The signed permutation of one blade passage (``sim.dofs.blade_passage_symmetry``)."""
+        return blade_passage_symmetry(self.layout, self.blade_count)
 
-        After one blade passage blade m stands where blade m + 1 stood: per-blade coordinates shift cyclically by one
-        blade, and the teeter angle changes sign (beta_G(m) = beta_T (-1)^m). Wing and rotor-azimuth coordinates do
-        not change. The linearisation uses it to compute one blade passage and fill the revolution.
-        """
-        n = self.dimension
-        symmetry = np.zeros((n, n))
-        layout = self.layout
-        for i, dof in enumerate(layout.dofs):
-            if dof.blade is None:
-                symmetry[i, i] = -1.0 if dof.kind is DofKind.TEETER else 1.0
-            else:
-                following = (dof.blade - 2) % self.blade_count + 1
-                j = layout.index(dof.name[: -len(str(dof.blade))] + str(following))
-                symmetry[j, i] = 1.0
-        return symmetry
+    def about_trim_deflection(self, displacement: np.ndarray) -> None:
+        """None: rigid blades have no modes to recompute about the trim deflection."""
+        return None
+
+    def rotor_label_weights(self) -> None:
+        """None: the rotor label groups come from the flap and lag coordinates of the layout (``sim.mode_labels``)."""
+        return None
 
     @property
     def trim_coordinates(self) -> tuple[int, ...]:

@@ -64,7 +64,7 @@ def trim_windmill(model, inflow_ratio: float, *, initial_collective: float | Non
         raise TrimError(f"inflow ratio must be positive for a windmill trim, got {inflow_ratio!r}")
     parameters = model.parameters
     rotor = parameters.rotor
-    if getattr(model, "vacuum", False):
+    if model.vacuum:
         # no airloads: no windmill condition; the steady state of the spinning rotor with springs at rest
         # (no precone, centrifugal loads on rigid blades produce no hinge moments) is q = 0 at any collective
         collective = 0.0 if initial_collective is None else initial_collective
@@ -86,7 +86,7 @@ def trim_windmill(model, inflow_ratio: float, *, initial_collective: float | Non
     if initial is not None:
         state, collective, induced = initial.displacement.copy(), initial.collective, initial.induced_velocity
         if (type(initial.model) is type(model) and initial.model.parameters is model.parameters
-                and getattr(initial.model, "vacuum", False) == getattr(model, "vacuum", False)):
+                and initial.model.vacuum == model.vacuum):
             model = initial.model  # the same system in the coordinates of ``initial.displacement`` (its modes)
     else:
         state = np.zeros(n)
@@ -161,12 +161,10 @@ DEFLECTED_MODES_PASSES = 4
 
 
 def _about_trim_deflection(result: TrimResult) -> TrimResult:
-    """The trim repeated in the blade modes about the deflected shape of the previous pass (if the model has them),
+    """The trim repeated in the blade modes about the deflected shape of the previous pass (where the model's modes
+    follow it: ``about_trim_deflection`` is not None),
     until the blade deflection changes by less than ``DEFLECTED_MODES_TOLERANCE`` (relative): a fixed point that does
     not depend on the modes of the first pass."""
-    about = getattr(result.model, "about_trim_deflection", None)
-    if about is None:
-        return result
     iterations = result.newton_iterations
     previous = None
     change = math.inf

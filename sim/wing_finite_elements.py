@@ -224,7 +224,7 @@ class WingMatrices:
 
 def _aerodynamic_state(model) -> tuple[float, float, float]:
     parameters = model.parameters
-    speed = 0.0 if getattr(model, "vacuum", False) else float(model.flight_speed)
+    speed = 0.0 if model.vacuum else float(model.flight_speed)
     compressibility = float(section_aerodynamics(parameters).compressibility_factor(np.array(speed)))
     return speed, parameters.air_density, compressibility
 

@@ -357,3 +357,20 @@ def test_pitching_moment_works_through_the_rotation_of_the_deformed_section(para
         assert np.abs(numerical - model_work).max() < 2.0 * slopes**2 * scale
         slope_term_effect = max(slope_term_effect, np.abs(w1 * basis.station_lag_slope[:, k]).max() / scale)
     assert slope_term_effect > 10.0 * slopes**2
+
+
+def test_blade_passage_symmetry_of_the_elastic_residual(parameters):
+    """Axial flight with airloads: after one blade passage T/N_b the system is the same with the blades' modal
+    coordinates renumbered and the teeter sign flipped, R(t + T/N_b, S q, S qd, S qdd) = S R(t, q, qd, qdd), at a
+    random state of moderate deflection; S is a signed permutation with S^N_b = I."""
+    model = ElasticBladeModel(parameters, OperatingPoint(1.1, 0.6, 0.0))
+    symmetry = model.blade_passage_symmetry()
+    n = model.dimension
+    np.testing.assert_array_equal(np.linalg.matrix_power(symmetry, model.blade_count), np.eye(n))
+    np.testing.assert_array_equal(np.abs(symmetry).sum(axis=0), np.ones(n))
+    rng = np.random.default_rng(11)
+    q, qd, qdd = rng.normal(size=n) * 0.02, rng.normal(size=n) * 0.2, rng.normal(size=n) * 2.0
+    period = 2 * math.pi / parameters.rotor.rotational_speed
+    before = model.residual(0.013, q, qd, qdd)
+    after = model.residual(0.013 + period / model.blade_count, symmetry @ q, symmetry @ qd, symmetry @ qdd)
+    assert np.allclose(after, symmetry @ before, rtol=0, atol=1e-11 * np.abs(before).max())
