@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim.config import load_config
-from sim.elastic_blade_model import blade_beam
+from sim.blade_fe_sampling import blade_beam
 from sim.models import build_model
 from sim.parameters import SystemParameters
 from sim.rotating_beam import ModeKind, natural_modes, pitch_bearing_radius, xv15_section_properties

@@ -22,7 +22,7 @@ from sim.config import load_config
 from sim.elastic_blade_model import ElasticBladeModel
 from sim.rigid_blade_model import OperatingPoint
 from sim.rotating_beam import ModeKind, natural_modes
-from sim.elastic_blade_model import blade_beam
+from sim.blade_fe_sampling import blade_beam
 from sim.sweep import floquet_sweep, parse_inflow_range
 from sim.trim import trim_windmill
 

@@ -37,11 +37,11 @@ import numpy as np
 
 import sim
 from sim.config import load_config
+from sim.blade_fe_sampling import blade_beam
 from sim.elastic_blade_model import (
     DEFAULT_MODE_COUNT,
     DEFAULT_TORSION_MODE_COUNT,
     ElasticBladeModel,
-    blade_beam,
 )
 from sim.models import build_model
 from sim.parameters import SystemParameters

@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
+import numpy as np
+
 
 class DofKind(Enum):
     WING_TIP = "wing_tip"
@@ -106,15 +108,13 @@ def elastic_blade_layout(blade_count: int, mode_count: int) -> DofLayout:
     return DofLayout(tuple(dofs))
 
 
-def blade_passage_symmetry(layout: DofLayout, blade_count: int) -> "np.ndarray":
+def blade_passage_symmetry(layout: DofLayout, blade_count: int) -> np.ndarray:
     """Signed permutation S with R(t + T/N_b, S q, S qdot, S qddot) = S R(t, q, qdot, qddot), T = 2 pi / Omega.
 
     After one blade passage blade m stands where blade m + 1 stood: per-blade coordinates shift cyclically by one
     blade, and the teeter angle changes sign (beta_G(m) = beta_T (-1)^m). Wing and rotor-azimuth coordinates do
     not change. The linearisation uses it to compute one blade passage and fill the revolution.
     """
-    import numpy as np
-
     n = layout.count
     symmetry = np.zeros((n, n))
     for i, dof in enumerate(layout.dofs):

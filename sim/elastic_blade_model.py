@@ -81,22 +81,22 @@ beta1; first lag mode: zeta0, zeta1; the higher modes: eta0, eta1).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.linalg import eigh
 
 from sim import jets
-from sim.beam_element import (
-    FLAP_DOFS,
-    LAG_DOFS,
-    TORSION_DOFS,
-    SpanwiseSectionProperties,
-    centrifugal_tension,
-    gauss_legendre_on_interval,
-    shape_functions,
+from sim.beam_element import centrifugal_tension, gauss_legendre_on_interval
+from sim.blade_fe_sampling import (
+    COUPLING_QUADRATURE_POINTS,
+    DEFAULT_ELEMENT_COUNT,
+    MASS_QUADRATURE_POINTS,
+    BladeQuadrature,
+    blade_beam,
+    sample_fields,
 )
+from sim.blade_modal_basis import BladeModalBasis
+from sim.blade_strain_energy import bending_torsion_coupling, tension_centre_energy
 from sim.caveats import Caveat
 from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout
 from sim.errors import WhirlflutterError
@@ -110,12 +110,7 @@ from sim.rigid_blade_model import (
 )
 from sim.rotating_beam import (
     ModeKind,
-    RootBoundary,
-    RotatingBeamModel,
-    assemble_rotating_beam,
-    blade_control_pitch,
     pitch_bearing_radius,
-    xv15_blade_mesh,
     xv15_section_properties,
 )
 from sim.system_parts import (
@@ -131,90 +126,6 @@ from sim.system_parts import (
 
 DEFAULT_MODE_COUNT = 5  # paper IV: five modes, three mainly flap-lag and two mainly torsion
 DEFAULT_TORSION_MODE_COUNT = 2
-DEFAULT_ELEMENT_COUNT = 10
-MASS_QUADRATURE_POINTS = 4
-COUPLING_QUADRATURE_POINTS = 3
-_KINDS = (ModeKind.LAG, ModeKind.FLAP, ModeKind.TORSION)
-
-
-def blade_beam(parameters: SystemParameters, collective: float, element_count: int = DEFAULT_ELEMENT_COUNT,
-               section: SpanwiseSectionProperties | None = None) -> RotatingBeamModel:
-    """The rotating-beam FE of one blade at ``collective`` (at 0.75 R) [rad], clamped at the first deck station
-    (section data ``xv15_section_properties`` unless ``section`` is given)."""
-    return assemble_rotating_beam(
-        xv15_section_properties(parameters) if section is None else section,
-        blade_control_pitch(parameters, collective),
-        parameters.rotor.rotational_speed,
-        xv15_blade_mesh(parameters, element_count),
-        RootBoundary.CLAMPED,
-    )
-
-
-def section_about_mass_centre(section: SpanwiseSectionProperties) -> SpanwiseSectionProperties:
-    """The section data whose linear FE terms the residual adds to its kinematics: the section inertia about the
-    mass centre (I_c - m e_g^2; the point mass at the offset mass centre supplies m e_g^2 of the torsional inertia
-    and of the propeller moment) and no offsets (their terms come out of the kinematics and of the tension-centre
-    energy). Without a mass-centre offset it is ``section`` itself."""
-    if not np.any(section.mass_centre_offset):
-        return section
-    return replace(section,
-                   chordwise_mass_moment=section.chordwise_mass_moment
-                   - section.mass_per_length * section.mass_centre_offset**2,
-                   mass_centre_offset=np.zeros_like(section.radius),
-                   tension_centre_offset=np.zeros_like(section.radius))
-
-
-def _sampling(beam: RotatingBeamModel, radius: np.ndarray) -> dict[str, np.ndarray]:
-    """Matrices (points, FE DOFs) giving v, v', w, w', phi at ``radius`` from a full FE DOF vector (zero inboard of
-    the root; phi zero on the elements without torsion, inboard of a pitch bearing held by the control system)."""
-    nodes = beam.node_radius
-    lengths = np.diff(nodes)
-    element = np.clip(np.searchsorted(nodes, radius, side="right") - 1, 0, lengths.size - 1)
-    xi = (radius - nodes[element]) / lengths[element]
-    shapes = shape_functions(xi, lengths[element])
-    inside = (radius >= nodes[0])[:, None]
-    names = ("lag", "lag_slope", "lag_curvature", "flap", "flap_slope", "flap_curvature", "torsion")
-    out = {name: np.zeros((radius.size, beam.dof_count)) for name in names}
-    rows = np.arange(radius.size)[:, None]
-    dofs = beam.element_dofs[element]
-    out["lag"][rows, dofs[:, LAG_DOFS]] = shapes.bending * inside
-    out["lag_slope"][rows, dofs[:, LAG_DOFS]] = shapes.bending_slope * inside
-    out["lag_curvature"][rows, dofs[:, LAG_DOFS]] = shapes.bending_curvature * inside
-    out["flap_curvature"][rows, dofs[:, FLAP_DOFS]] = shapes.bending_curvature * inside
-    out["flap"][rows, dofs[:, FLAP_DOFS]] = shapes.bending * inside
-    out["flap_slope"][rows, dofs[:, FLAP_DOFS]] = shapes.bending_slope * inside
-    out["torsion"][rows, dofs[:, TORSION_DOFS]] = shapes.torsion * (inside & beam.element_has_torsion[element, None])
-    return out
-
-
-@dataclass(frozen=True, eq=False)
-class BladeQuadrature:
-    """Gauss points of the blade (4 per part of every element between deck stations and the pitch bearing: exact for
-    m H_i H_j and EI H_i'' H_j'' of the piecewise linear deck) and the section data there; aerodynamic stations."""
-
-    edges: np.ndarray  # (E + 1,) part boundaries from the root [m]
-    point_radius: np.ndarray  # (P,)
-    point_weight: np.ndarray  # (P,) dx [m]
-    point_mass: np.ndarray  # (P,) m dx [kg]
-    station_radius: np.ndarray  # (S,)
-    # coarser points for the bending-torsion coupling DeltaU (3 per part of every element, pitch bearing a boundary)
-    coupling_radius: np.ndarray  # (C,)
-    coupling_weight: np.ndarray  # (C,) dx [m]
-    coupling_flap_stiffness: np.ndarray  # (C,) EI_flap [N m^2]
-    coupling_lag_stiffness: np.ndarray  # (C,) EI_lag
-    coupling_pretwist: np.ndarray  # (C,) [rad], relative to 0.75 R
-    # the tension-centre energy U_A on the mass points (4 per part: exact for T e_A H'' N_phi, degree 6)
-    point_tension_moment: np.ndarray  # (P,) T e_A dx: steady centrifugal tension x tension-centre offset [N m^2]
-    point_pretwist: np.ndarray  # (P,) [rad], relative to 0.75 R
-    point_outboard: np.ndarray  # (P,) 1 outboard of the pitch bearing, else 0
-
-    def point_pitch(self, collective: float) -> np.ndarray:
-        """Structural pitch theta_1 at the mass points [rad]: pretwist, plus the collective outboard of the bearing."""
-        return self.point_pretwist + collective * self.point_outboard
-
-    @property
-    def has_tension_centre_offset(self) -> bool:
-        return bool(np.any(self.point_tension_moment))
 
 
 def deformed_section_axes(cos: np.ndarray, sin: np.ndarray, lag_slope: np.ndarray, flap_slope: np.ndarray
@@ -230,294 +141,6 @@ def deformed_section_axes(cos: np.ndarray, sin: np.ndarray, lag_slope: np.ndarra
     normal = np.stack([v1 * sin - w1 * cos, -sin * (1.0 - 0.5 * v1 * v1) - v1 * w1 * cos,
                        cos * (1.0 - 0.5 * w1 * w1)], axis=-1)
     return chord, normal
-
-
-def _foreshortening_matrices(beam: RotatingBeamModel, shapes: np.ndarray, edges: np.ndarray,
-                             radius: np.ndarray) -> np.ndarray:
-    """G(x) = int_root^x (Phi_v' Phi_v'^T + Phi_w' Phi_w'^T) dxi at ``radius`` (P, K, K): the axial foreshortening of
-    the elastic axis is u(x) = -eta^T G(x) eta / 2 (the nonlinear part of eq 13 with zero axial strain).
-    Three Gauss points per part integrate the quartic products of the Hermite slopes exactly."""
-
-    def integral(start: np.ndarray, end: np.ndarray) -> np.ndarray:
-        points, weights = gauss_legendre_on_interval(start, end, 3)
-        sampled = _sampling(beam, points.ravel())
-        lag = (sampled["lag_slope"] @ shapes).reshape(points.shape + (-1,))
-        flap = (sampled["flap_slope"] @ shapes).reshape(points.shape + (-1,))
-        return np.einsum("iq,iqk,iql->ikl", weights, lag, lag) + np.einsum("iq,iqk,iql->ikl", weights, flap, flap)
-
-    parts = integral(edges[:-1], edges[1:])
-    cumulative = np.concatenate([np.zeros((1,) + parts.shape[1:]), np.cumsum(parts, axis=0)])
-    part = np.clip(np.searchsorted(edges, radius, side="right") - 1, 0, edges.size - 2)
-    return cumulative[part] + integral(edges[part], radius)
-
-
-@dataclass(frozen=True, eq=False)
-class BladeModalBasis:
-    """Blade modes at one reference collective and their values at the mass points and aerodynamic stations."""
-
-    collective: float
-    beam: RotatingBeamModel
-    shapes: np.ndarray  # (FE DOFs, K), mass-normalised
-    frequency: np.ndarray  # sqrt of Phi^T K_s Phi [rad/s] (without centrifugal softening)
-    kinds: tuple[ModeKind, ...]
-    stiffness_terms: np.ndarray  # (3, K, K) Phi^T (A, D_cos, D_sin) Phi: see ``stiffness_at``
-    load_terms: np.ndarray  # (3, K) the same decomposition of Phi^T F_propeller: see ``load_at``
-    torsion_mass: np.ndarray  # (K, K) Phi^T M_phi Phi, section torsional inertia about the mass centre
-    point_lag: np.ndarray  # (P, K)
-    point_flap: np.ndarray
-    point_lag_slope: np.ndarray  # (P, K) v', w', phi at the mass points (for the mass-centre offset)
-    point_flap_slope: np.ndarray
-    point_torsion: np.ndarray
-    point_lag_curvature: np.ndarray  # (P, K) v'', w'' at the mass points (for the tension-centre energy)
-    point_flap_curvature: np.ndarray
-    station_lag: np.ndarray  # (S, K)
-    station_flap: np.ndarray
-    station_lag_slope: np.ndarray
-    station_flap_slope: np.ndarray
-    station_torsion: np.ndarray
-    first_moment: np.ndarray  # (3, K) sum m Phi_k (blade-frame components (0, Phi_v, Phi_w))
-    radial_moment: np.ndarray  # (3, K) sum m x Phi_k
-    product_moment: np.ndarray  # (K*K, 9) sum m Phi_k Phi_l^T, row k*K + l, column 3 i + j
-    product_trace: np.ndarray  # (K, K) sum m Phi_k . Phi_l
-    point_shapes: np.ndarray  # (P, 3, K) Phi_k at the mass points, blade-frame components
-    foreshortening: np.ndarray  # (P, K, K) G(x_p)
-    station_foreshortening: np.ndarray  # (S, K, K) G at the aerodynamic stations
-    foreshortening_integrals: ForeshorteningIntegrals
-    coupling_lag_curvature: np.ndarray  # (C, K) at the coupling points of ``BladeQuadrature``
-    coupling_flap_curvature: np.ndarray  # (C, K)
-    coupling_torsion: np.ndarray  # (C, K)
-    coupling_pitch: np.ndarray  # (C,) structural pitch theta_1 = pretwist + collective outboard of the bearing [rad]
-    about_deflection: bool  # modes of the tangent stiffness about a trim deflection
-    coupling_outboard: np.ndarray  # (C,) 1 outboard of the pitch bearing (pitched by the collective), else 0
-
-    def stiffness_at(self, collective: float) -> np.ndarray:
-        """Modal structural stiffness Phi^T (K_elastic + K_propeller)(theta) Phi at the collective ``collective``,
-        with the modes of this basis kept. Outboard of the pitch bearing the section stiffnesses depend on the
-        pitch theta_1 = pretwist + collective only through cos 2 theta_1 and sin 2 theta_1 (EI_vv, EI_ww, EI_vw and
-        the propeller moment, ``sim.beam_element``), so K(theta) = A + D_cos cos 2(theta - theta_b) + D_sin
-        sin 2(theta - theta_b), exactly, from the FE assembled at theta_b, theta_b + 45 deg and theta_b + 90 deg
-        (theta_b = ``collective`` of the basis). The tension stiffening is not in it: it comes from the kinematics."""
-        shift = 2.0 * (collective - self.collective)
-        mean, cosine, sine = self.stiffness_terms
-        return mean + cosine * math.cos(shift) + sine * math.sin(shift)
-
-    def load_at(self, collective: float) -> np.ndarray:
-        """Modal steady propeller (tennis-racket) moment Phi^T F_propeller(theta) at the collective ``collective``,
-        F_propeller = -Omega^2 int (I_c - I_t) sin theta_1 cos theta_1 N_phi dx (``sim.beam_element``; the section
-        inertia about the mass centre, whose offset mass supplies the rest through the kinematics): the linear term of
-        the same rotational kinetic energy whose quadratic term is the propeller stiffness in ``stiffness_at``, with
-        the same exact cos/sin 2 theta decomposition."""
-        shift = 2.0 * (collective - self.collective)
-        mean, cosine, sine = self.load_terms
-        return mean + cosine * math.cos(shift) + sine * math.sin(shift)
-
-    def coupling_pitch_at(self, collective: float) -> np.ndarray:
-        """Structural pitch at the coupling points for the collective ``collective`` [rad]."""
-        return self.coupling_pitch + (collective - self.collective) * self.coupling_outboard
-
-    @classmethod
-    def build(cls, parameters, collective, mode_count, torsion_mode_count, element_count, quadrature: BladeQuadrature,
-              deflection: np.ndarray | None = None, shapes: np.ndarray | None = None):
-        """The lowest ``mode_count - torsion_mode_count`` mainly flap-lag modes and the lowest ``torsion_mode_count``
-        mainly torsion modes (classified by the kinetic energy of each field), in ascending frequency; with an FE
-        ``deflection`` (the trim shape), the modes of the tangent stiffness about it (the bending-torsion coupling's
-        Hessian added to K_s)."""
-        beam = blade_beam(parameters, collective, element_count)
-        structural = (beam.elastic_stiffness + beam.tension_stiffness + beam.propeller_moment_stiffness
-                      + beam.mass_centre_offset_stiffness + beam.tension_centre_offset_stiffness)
-        coupling_pitch = quadrature.coupling_pretwist + blade_control_pitch(parameters, collective).at(
-            quadrature.coupling_radius)
-        if deflection is not None:
-            structural = structural + _coupling_tangent_stiffness(beam, quadrature, coupling_pitch, deflection,
-                                                                  collective)
-        if shapes is not None:  # a given Ritz basis (FE DOF vectors): the same coordinates on another structure
-            return cls._from_shapes(parameters, collective, beam, structural, shapes, quadrature, coupling_pitch,
-                                    deflection is not None)
-        reduced_size = beam.reduced(beam.mass).shape[0]
-        candidates = min(reduced_size, 4 * mode_count)
-        values, vectors = eigh(beam.reduced(structural), beam.reduced(beam.mass), subset_by_index=(0, candidates - 1))
-        shapes = beam.expand(vectors.T).T  # (dofs, candidates)
-        energies = np.stack([
-            np.einsum("im,ij,jm->m", shapes[d], beam.mass[np.ix_(d, d)], shapes[d])
-            for d in (beam.field_dofs(kind) for kind in _KINDS)
-        ], axis=1)
-        torsional = np.argmax(energies, axis=1) == _KINDS.index(ModeKind.TORSION)
-        chosen = np.sort(np.concatenate([np.flatnonzero(~torsional)[: mode_count - torsion_mode_count],
-                                         np.flatnonzero(torsional)[:torsion_mode_count]]))
-        if chosen.size < mode_count:
-            raise WhirlflutterError(
-                f"the blade has fewer than {mode_count - torsion_mode_count} flap-lag and {torsion_mode_count} torsion "
-                f"modes among its lowest {candidates}; use more elements or fewer modes")
-        values, shapes, energies = values[chosen], shapes[:, chosen], energies[chosen]
-        tip = _sampling(beam, np.array([beam.node_radius[-1]]))
-        tip_motion = np.stack([tip["flap"][0] @ shapes, tip["lag"][0] @ shapes,
-                               beam.node_radius[-1] * tip["torsion"][0] @ shapes])  # (3, K)
-        dominant = np.argmax(np.abs(tip_motion), axis=0)
-        shapes = shapes * np.sign(tip_motion[dominant, np.arange(mode_count)])  # sign: the largest tip motion > 0
-        return cls._from_shapes(parameters, collective, beam, structural, shapes, quadrature, coupling_pitch,
-                                deflection is not None, values)
-
-    @classmethod
-    def _from_shapes(cls, parameters, collective, beam, structural, shapes, quadrature, coupling_pitch, about_deflection,
-                     eigenvalues=None):
-        """The basis of the FE shapes (DOFs, K) on ``beam``; without ``eigenvalues`` (a Ritz basis carried to another
-        structure) the frequencies are the Rayleigh quotients of the shapes. The axial FE DOFs are dropped (set to
-        zero): the residual has no axial motion besides the foreshortening, so no part of the linear structure may
-        hold the axial strain energy of the shapes (with a mass-centre offset the FE modes have small u components)."""
-        mode_count = shapes.shape[1]
-        if np.any(shapes[beam.field_dofs(ModeKind.AXIAL)]):
-            shapes = shapes.copy()
-            shapes[beam.field_dofs(ModeKind.AXIAL)] = 0.0
-            eigenvalues = None
-        if eigenvalues is None:
-            eigenvalues = (np.einsum("im,ij,jm->m", shapes, structural, shapes)
-                           / np.einsum("im,ij,jm->m", shapes, beam.mass, shapes))
-        values = eigenvalues
-        energies = np.stack([
-            np.einsum("im,ij,jm->m", shapes[d], beam.mass[np.ix_(d, d)], shapes[d])
-            for d in (beam.field_dofs(kind) for kind in _KINDS)
-        ], axis=1)
-        kinds = tuple(_KINDS[i] for i in np.argmax(energies, axis=1))
-        full_section = xv15_section_properties(parameters)
-        section = section_about_mass_centre(full_section)  # the residual's linear part: inertia about the c.g.
-        remainder = beam if section is full_section else blade_beam(parameters, collective, beam.element_count, section)
-        torsion = beam.field_dofs(ModeKind.TORSION)
-        torsion_mass = shapes[torsion].T @ remainder.mass[np.ix_(torsion, torsion)] @ shapes[torsion]
-        point_radius, point_mass = quadrature.point_radius, quadrature.point_mass
-        points = _sampling(beam, point_radius)
-        coupling = _sampling(beam, quadrature.coupling_radius)
-        stations = _sampling(beam, quadrature.station_radius)
-        point_shapes = np.zeros((point_radius.size, 3, mode_count))  # Phi_k at the mass points, blade frame
-        point_shapes[:, 1] = points["lag"] @ shapes
-        point_shapes[:, 2] = points["flap"] @ shapes
-        products = np.einsum("p,pik,pjl->klij", point_mass, point_shapes, point_shapes)
-        foreshortening = _foreshortening_matrices(beam, shapes, quadrature.edges, point_radius)
-        structure, loads = [], []
-        for shift in (0.0, 0.25 * math.pi, 0.5 * math.pi):
-            pitched = remainder if shift == 0.0 else blade_beam(parameters, collective + shift, beam.element_count,
-                                                                section)
-            structure.append(shapes.T @ (pitched.elastic_stiffness + pitched.propeller_moment_stiffness) @ shapes)
-            loads.append(shapes.T @ pitched.propeller_moment_load)
-
-        def decomposition(values):  # (A, D_cos, D_sin) of A + D_cos cos 2 dtheta + D_sin sin 2 dtheta
-            mean = 0.5 * (values[0] + values[2])
-            return np.stack([mean, 0.5 * (values[0] - values[2]), values[1] - mean])
-
-        stiffness_terms, load_terms = decomposition(structure), decomposition(loads)
-        outboard = quadrature.coupling_radius >= pitch_bearing_radius(parameters)
-        return cls(
-            float(collective), beam, shapes, np.sqrt(np.maximum(values, 0.0)), kinds,
-            stiffness_terms, load_terms, torsion_mass,
-            points["lag"] @ shapes, points["flap"] @ shapes,
-            points["lag_slope"] @ shapes, points["flap_slope"] @ shapes, points["torsion"] @ shapes,
-            points["lag_curvature"] @ shapes, points["flap_curvature"] @ shapes,
-            stations["lag"] @ shapes, stations["flap"] @ shapes,
-            stations["lag_slope"] @ shapes, stations["flap_slope"] @ shapes, stations["torsion"] @ shapes,
-            np.einsum("p,pik->ik", point_mass, point_shapes),
-            np.einsum("p,p,pik->ik", point_mass, point_radius, point_shapes),
-            products.reshape(mode_count * mode_count, 9),
-            np.einsum("klii->kl", products),
-            point_shapes,
-            foreshortening,
-            _foreshortening_matrices(beam, shapes, quadrature.edges, quadrature.station_radius),
-            ForeshorteningIntegrals.of(point_mass, point_radius, foreshortening, point_shapes),
-            coupling["lag_curvature"] @ shapes, coupling["flap_curvature"] @ shapes, coupling["torsion"] @ shapes,
-            coupling_pitch, about_deflection, outboard.astype(float),
-        )
-
-
-def bending_torsion_coupling(coordinates: np.ndarray, lag_curvature: np.ndarray, flap_curvature: np.ndarray,
-                             torsion: np.ndarray, pitch: np.ndarray, quadrature: BladeQuadrature
-                             ) -> tuple[np.ndarray, np.ndarray]:
-    """Moderate-deflection bending-torsion coupling (Hodges & Dowell 1974, eqs 13-15): the elastic torsion phi turns
-    the principal axes of bending with the pitch, psi = theta_1 + phi. With
-        U_b(psi) = 1/2 int [EI_vv(psi) v''^2 + 2 EI_vw(psi) v'' w'' + EI_ww(psi) w''^2] dx
-    (``sim.beam_element``), the linear FE holds U_b(theta_1); the difference DeltaU = U_b(theta_1 + phi) -
-    U_b(theta_1), cubic and higher in the deflections, is returned with its generalised forces
-        dDeltaU/dq_k = int [M_v v_k'' + M_w w_k'' + (EI_lag - EI_flap) (sin 2psi (w''^2 - v''^2) / 2
-                            + cos 2psi v'' w'') phi_k] dx,
-    M_v, M_w the bending-moment increments of the changed stiffnesses (the classical (EI_lag - EI_flap) terms of the
-    torsion equation). ``coordinates`` (..., D) with the shapes (C, D) of v'', w'', phi at the coupling points of
-    ``quadrature`` (D = modal coordinates or FE DOFs) and the structural pitch there (C,). Returns DeltaU (...) and
-    the forces (..., D)."""
-    lag = coordinates @ lag_curvature.T  # v'' (..., C)
-    flap = coordinates @ flap_curvature.T
-    phi = coordinates @ torsion.T
-    flap_stiffness, lag_stiffness = quadrature.coupling_flap_stiffness, quadrature.coupling_lag_stiffness
-    difference = lag_stiffness - flap_stiffness
-
-    def stiffnesses(angle):
-        cos, sin = np.cos(angle), np.sin(angle)
-        return (lag_stiffness * cos**2 + flap_stiffness * sin**2, flap_stiffness * cos**2 + lag_stiffness * sin**2,
-                difference * sin * cos)
-
-    deformed = pitch + phi
-    vv, ww, vw = stiffnesses(deformed)
-    vv0, ww0, vw0 = stiffnesses(pitch)
-    d_vv, d_ww, d_vw = vv - vv0, ww - ww0, vw - vw0
-    weight = quadrature.coupling_weight
-    energy = 0.5 * np.sum((d_vv * lag**2 + 2.0 * d_vw * lag * flap + d_ww * flap**2) * weight, axis=-1)
-    moment_lag = (d_vv * lag + d_vw * flap) * weight
-    moment_flap = (d_vw * lag + d_ww * flap) * weight
-    torsion_moment = difference * (0.5 * np.sin(2.0 * deformed) * (flap**2 - lag**2)
-                                   + np.cos(2.0 * deformed) * lag * flap) * weight
-    forces = moment_lag @ lag_curvature + moment_flap @ flap_curvature + torsion_moment @ torsion
-    return energy, forces
-
-
-def tension_centre_energy(coordinates: np.ndarray, lag_curvature: np.ndarray, flap_curvature: np.ndarray,
-                          torsion: np.ndarray, pitch: np.ndarray, tension_moment: np.ndarray
-                          ) -> tuple[np.ndarray, np.ndarray]:
-    """Strain energy of the tension-centre offset (Hodges & Dowell 1974, NASA TN D-7818: the axial strain
-    eps = eps_0 - eta kappa_c integrated with int E eta dA = EA e_A), with the tension EA eps_0 taken as the steady
-    centrifugal tension T(x):
-        U_A = - int T e_A [v'' cos psi + w'' sin psi] dx,   psi = theta_1 + phi (exact in phi),
-        dU_A/dq_k = - int T e_A [v_k'' cos psi + w_k'' sin psi + (w'' cos psi - v'' sin psi) phi_k] dx.
-    It bends the blade under its own tension (a steady load) and couples the bending curvatures with the torsion
-    (the T e_A terms of Hodges & Dowell). ``coordinates`` (..., D) with the shapes (P, D) of v'', w'', phi at the
-    quadrature points, the structural pitch there (P,) and ``tension_moment`` T e_A dx (P,); returns U_A (...) and
-    the forces (..., D)."""
-    lag = coordinates @ lag_curvature.T
-    flap = coordinates @ flap_curvature.T
-    deformed = pitch + coordinates @ torsion.T
-    cos, sin = np.cos(deformed), np.sin(deformed)
-    energy = -np.sum(tension_moment * (lag * cos + flap * sin), axis=-1)
-    forces = -((tension_moment * cos) @ lag_curvature + (tension_moment * sin) @ flap_curvature
-               + (tension_moment * (flap * cos - lag * sin)) @ torsion)
-    return energy, forces
-
-
-def _coupling_tangent_stiffness(beam: RotatingBeamModel, quadrature: BladeQuadrature, pitch: np.ndarray,
-                                deflection: np.ndarray, collective: float) -> np.ndarray:
-    """Tangent stiffness (FE DOFs) added to the linear FE's at the FE deflection ``deflection``: the Hessian of the
-    bending-torsion coupling DeltaU there (structural ``pitch`` at the coupling points) and the change of the
-    tension-centre energy's Hessian from the undeformed blade (whose part the FE holds), by central differences of
-    the exact gradients, symmetrised."""
-    free = beam.free_dofs
-
-    def hessian_at(state: np.ndarray, gradient_of) -> np.ndarray:
-        step = 1e-6 * max(1.0, float(np.max(np.abs(state))))
-        shifted = np.repeat(state[None], 2 * free.size, axis=0)
-        shifted[np.arange(free.size), free] += step
-        shifted[free.size + np.arange(free.size), free] -= step
-        gradient = gradient_of(shifted)
-        hessian = np.zeros((beam.dof_count, beam.dof_count))
-        hessian[:, free] = ((gradient[: free.size] - gradient[free.size:]) / (2.0 * step)).T
-        return 0.5 * (hessian + hessian.T)
-
-    coupling = _sampling(beam, quadrature.coupling_radius)
-    tangent = hessian_at(deflection, lambda x: bending_torsion_coupling(
-        x, coupling["lag_curvature"], coupling["flap_curvature"], coupling["torsion"], pitch, quadrature)[1])
-    if quadrature.has_tension_centre_offset:
-        points = _sampling(beam, quadrature.point_radius)
-        point_pitch = quadrature.point_pitch(collective)
-
-        def tension(x):
-            return tension_centre_energy(x, points["lag_curvature"], points["flap_curvature"], points["torsion"],
-                                         point_pitch, quadrature.point_tension_moment)[1]
-
-        tangent = tangent + hessian_at(deflection, tension) - hessian_at(np.zeros_like(deflection), tension)
-    return tangent
 
 
 def _same_blade_structure(first: SystemParameters, second: SystemParameters) -> bool:
@@ -537,28 +160,6 @@ def _same_blade_structure(first: SystemParameters, second: SystemParameters) -> 
 def quadratic_batch(matrices: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a^T M b for batches of matrices (B, Nb, K, K) and vectors (B, Nb, K) -> (B, Nb, 1)."""
     return np.einsum("bmk,bmkl,bml->bm", a, matrices, b)[..., None]
-
-
-@dataclass(frozen=True, eq=False)
-class ForeshorteningIntegrals:
-    """Mass integrals of the foreshortening matrices G_p over the mass points (exact sums of the same quadrature):
-    mean = sum m G_p, radial = sum m x G_p (K, K); third = sum m G_p (x) Phi_p (K*K, 3*K), row k*K + l, column
-    3 K i ... as (i, j); fourth = sum m G_p (x) G_p (K*K, K*K)."""
-
-    mean: np.ndarray
-    radial: np.ndarray
-    third: np.ndarray
-    fourth: np.ndarray
-
-    @classmethod
-    def of(cls, point_mass, point_radius, foreshortening, point_shapes) -> "ForeshorteningIntegrals":
-        k = foreshortening.shape[1]
-        return cls(
-            np.einsum("p,pkl->kl", point_mass, foreshortening),
-            np.einsum("p,p,pkl->kl", point_mass, point_radius, foreshortening),
-            np.einsum("p,pkl,pij->klij", point_mass, foreshortening, point_shapes).reshape(k * k, 3 * k),
-            np.einsum("p,pkl,prs->klrs", point_mass, foreshortening, foreshortening).reshape(k * k, k * k),
-        )
 
 
 class _SharedData:
@@ -1098,7 +699,7 @@ class ElasticBladeModel:
             Delta F = cddot U0 + 2 cdot U1 + c U2,  U_j = sum m u^(j)
             Delta H = sum m (C rho_p) x Delta a_p + sum m c u_p x (rddot_p - Delta a_p) + sum m c u_p x Delta a_p
             Delta Q_k = sum m Phi_k . C^T Delta a_p - sum m (G_p eta)_k c . rddot_p
-        The sums over the mass points are contractions of the inertia integrals of G (``ForeshorteningIntegrals``).
+        The sums over the mass points are contractions of the inertia integrals of G (``sim.blade_modal_basis.ForeshorteningIntegrals``).
         The centrifugal stiffening (tension times slopes, eq 13's (v'^2 + w'^2)/2) and the nonlinear Coriolis
         flap-lag coupling come out of these terms; no tension stiffness is added by hand."""
         integrals = self._basis.foreshortening_integrals
@@ -1288,7 +889,7 @@ class ElasticBladeModel:
         zeros = np.zeros_like(q)
         kin = self._kinematics(t, q, zeros, zeros)
         radius = np.unique(np.concatenate([[0.0], self._shared.node_radius]))
-        sampled = _sampling(self._basis.beam, radius)
+        sampled = sample_fields(self._basis.beam, radius)
         blades = self._positions(kin, radius, sampled["lag"] @ self._basis.shapes, sampled["flap"] @ self._basis.shapes)[0]
         hub = kin.motion.hub[0]
         wing = wing_line(self.parameters, q, self._shared.layout_indices, wing_points)
@@ -1300,7 +901,7 @@ class ElasticBladeModel:
         """Elastic tip deflections per blade in the blade frame: flap w and lag v [m], elastic torsion phi [rad]
         (rows of ``displacement`` (T, n)); teeter and rigid rotations are separate coordinates."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
-        tip = _sampling(self._basis.beam, np.array([self.parameters.rotor.radius]))
+        tip = sample_fields(self._basis.beam, np.array([self.parameters.rotor.radius]))
         values = {name: (tip[name] @ self._basis.shapes)[0] for name in ("flap", "lag", "torsion")}
         signals = []
         for m in range(self.blade_count):

@@ -269,7 +269,7 @@ class RigidBladeModel:
         batch, n = q.shape
         q_jet = np.stack([q, qd, qdd])  # (3, B, n)
         motion = wing_tip_motion(params, q_jet, index)
-        wing_rotation, tip, hub, pylon_centre = motion.wing_rotation, motion.tip, motion.hub, motion.pylon_centre
+        wing_rotation, hub, pylon_centre = motion.wing_rotation, motion.hub, motion.pylon_centre
         blade_phase = 2.0 * np.pi * np.arange(self.blade_count) / self.blade_count
         psi = q_jet[..., index.rotor_azimuth]
         azimuth = np.stack([omega * t + psi[0], omega + psi[1], psi[2]])[..., None] + np.stack(

@@ -325,7 +325,6 @@ def floquet_sweep(
     prefix = continuation_ratios(float(ratios[0]), CONTINUATION_START if start is None else start.inflow_ratio)
     if start is not None:
         prefix = [r for r in prefix if r > start.inflow_ratio]
-    total = len(prefix) + len(ratios)
 
     def grid_progress(done: int, count: int, value: float) -> None:
         if progress is not None and done > len(prefix):

@@ -10,7 +10,8 @@ import pytest
 
 from sim.beam_element import ControlPitch
 from sim.config import load_config
-from sim.elastic_blade_model import ElasticBladeModel, blade_beam
+from sim.blade_fe_sampling import blade_beam
+from sim.elastic_blade_model import ElasticBladeModel
 from sim.errors import ConfigError
 from sim.rigid_blade_model import OperatingPoint
 from sim.rotating_beam import RootBoundary, assemble_rotating_beam, xv15_blade_mesh, xv15_section_properties

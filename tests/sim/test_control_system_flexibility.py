@@ -18,7 +18,8 @@ from scipy.optimize import brentq
 
 from sim.beam_element import ControlPitch, SpanwiseSectionProperties
 from sim.config import load_config
-from sim.elastic_blade_model import ElasticBladeModel, _sampling, blade_beam
+from sim.blade_fe_sampling import blade_beam, sample_fields
+from sim.elastic_blade_model import ElasticBladeModel
 from sim.errors import BeamModelError, ConfigError
 from sim.linearization import jacobians
 from sim.parameters import TorsionRestraint
@@ -189,7 +190,7 @@ def _independent_strain_energy(parameters, beam, deflection: np.ndarray, collect
     dx = (half * weights).ravel()
 
     def sampled(name, radius):
-        return _sampling(beam, radius)[name] @ deflection
+        return sample_fields(beam, radius)[name] @ deflection
 
     element = np.searchsorted(nodes, x, side="right") - 1
     step = 0.5 * np.minimum(x - nodes[element], nodes[element + 1] - x)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.elastic_blade_model import ElasticBladeModel, _sampling, blade_beam
+from sim.blade_fe_sampling import blade_beam, sample_fields
+from sim.elastic_blade_model import ElasticBladeModel
 from sim.linearization import jacobians
 from sim.models import MODEL_NAMES, build_model
 from sim.parameters import TorsionRestraint
@@ -172,7 +173,7 @@ def test_windmill_trim_converges_with_zero_torque(trims, inflow):
     model = elastic.model
     assert abs(elastic.torque) < 1e-6 * abs(elastic.thrust) * model.parameters.rotor.radius
     assert elastic.residual_norm < 1e-6 * abs(elastic.thrust)
-    sampled = _sampling(model.modal_basis.beam, np.array([0.75 * model.parameters.rotor.radius]))
+    sampled = sample_fields(model.modal_basis.beam, np.array([0.75 * model.parameters.rotor.radius]))
     torsion = float(sampled["torsion"][0] @ model.blade_deflection(elastic.displacement))
     assert math.radians(-2.0) < torsion < math.radians(-0.5)
     assert abs(elastic.collective + torsion - rigid.collective) < math.radians(0.15)
@@ -238,15 +239,15 @@ def test_moderate_deflection_terms_follow_from_the_energies(parameters, torsion_
 def test_tangent_stiffness_of_the_coupling_is_the_hessian_of_its_energy(parameters):
     """The tangent stiffness used for the modes about the deflected trim (central differences of the exact gradient)
     equals the Hessian of DeltaU from second differences of the energy alone (two independent computations)."""
-    from sim.elastic_blade_model import _coupling_tangent_stiffness, _sampling, bending_torsion_coupling
+    from sim.blade_strain_energy import bending_torsion_coupling, coupling_tangent_stiffness
 
     model = ElasticBladeModel(parameters, OperatingPoint(1.2, math.radians(55.0), 0.0))
     basis, quadrature = model.modal_basis, model._shared.quadrature
     beam = basis.beam
     rng = np.random.default_rng(11)
     deflection = basis.shapes @ rng.normal(size=basis.shapes.shape[1]) * 0.3  # a deflection in the modal space
-    hessian = _coupling_tangent_stiffness(beam, quadrature, basis.coupling_pitch, deflection, basis.collective)
-    sampled = _sampling(beam, quadrature.coupling_radius)
+    hessian = coupling_tangent_stiffness(beam, quadrature, basis.coupling_pitch, deflection, basis.collective)
+    sampled = sample_fields(beam, quadrature.coupling_radius)
 
     def energy(x):
         return bending_torsion_coupling(x, sampled["lag_curvature"], sampled["flap_curvature"], sampled["torsion"],
@@ -267,14 +268,15 @@ def test_modes_about_the_deflected_trim(parameters):
     """DeltaU is cubic in the deflections, so its tangent stiffness vanishes at zero deflection and the modes about
     an undeflected blade are the undeformed modes; about the windmill trim deflection (lambda = 1.2) they differ, are
     mass-orthonormal, and the trim repeated in them is again an equilibrium with zero rotor torque."""
-    from sim.elastic_blade_model import BladeModalBasis, _coupling_tangent_stiffness
+    from sim.blade_modal_basis import BladeModalBasis
+    from sim.blade_strain_energy import coupling_tangent_stiffness
 
     trim = trim_windmill(build_model(parameters, "elastic"), 1.2)
     deflected = trim.model.modal_basis
     assert deflected.about_deflection
     shared = trim.model._shared
     undeformed = BladeModalBasis.build(parameters, deflected.collective, 5, 2, shared.element_count, shared.quadrature)
-    zero = _coupling_tangent_stiffness(undeformed.beam, shared.quadrature, undeformed.coupling_pitch,
+    zero = coupling_tangent_stiffness(undeformed.beam, shared.quadrature, undeformed.coupling_pitch,
                                        np.zeros(undeformed.beam.dof_count), undeformed.collective)
     assert np.all(zero == 0.0)
     mass = deflected.beam.mass

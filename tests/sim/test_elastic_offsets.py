@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.elastic_blade_model import ElasticBladeModel, blade_beam
+from sim.blade_fe_sampling import blade_beam
+from sim.elastic_blade_model import ElasticBladeModel
 from sim.linearization import jacobians
 from sim.parameters import TorsionRestraint
 from sim.rigid_blade_model import OperatingPoint
