@@ -101,9 +101,8 @@ from sim.caveats import Caveat
 from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout
 from sim.errors import WhirlflutterError
 from sim.frames import hub_rotating
-from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, HubType, SystemParameters
+from sim.parameters import HubType, SystemParameters
 from sim.rigid_blade_model import (
-    AERODYNAMIC_STATIONS,
     OperatingPoint,
     RotorLoads,
     SceneGeometry,
@@ -115,9 +114,11 @@ from sim.rotating_beam import (
 )
 from sim.system_parts import (
     LayoutIndices,
+    aerodynamic_stations,
     mach_limit_caveat,
     rigid_body_rotation_forces,
     section_aerodynamics,
+    teeter_spring,
     wing_line,
     wing_planform,
     wing_parts,
@@ -202,13 +203,9 @@ class _SharedData:
         self.point_mass_centre_offset = section.interpolate("mass_centre_offset", points).ravel()
         self.has_mass_centre_offset = bool(np.any(self.point_mass_centre_offset != 0.0))
         # aerodynamic stations as in the rigid model (hinges at the centre)
-        gauss, gauss_weights = np.polynomial.legendre.leggauss(AERODYNAMIC_STATIONS)
-        start = rotor.root_cutout * rotor.radius
-        self.station_radius = start + 0.5 * (gauss + 1.0) * (rotor.radius - start)
-        self.station_weight = 0.5 * gauss_weights * (rotor.radius - start)
+        stations = aerodynamic_stations(parameters)
+        self.station_radius, self.station_weight, self.station_twist = stations.radius, stations.weight, stations.twist
         table = parameters.blade.section_table
-        self.station_twist = (table.interpolate("twist", self.station_radius / rotor.radius)
-                              - table.interpolate("twist", np.array([COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0])
         # aerodynamic centre (quarter chord) ahead of the elastic axis: the table's value (a fraction of R of the blade
         # it describes) scaled with the chord of this blade, so the chordwise fraction is the table blade's
         self.station_centre_forward = (-table.interpolate("quarter_chord_aft_of_elastic_axis", self.station_radius / rotor.radius)
@@ -228,10 +225,8 @@ class _SharedData:
             section.interpolate("pretwist", points).ravel(),
             (self.point_radius >= pitch_bearing_radius(parameters)).astype(float),
         )
-        omega = rotor.rotational_speed
-        teeter_nu = rotor.teeter_frequency_factor * rotor.teeter_frequency_per_rev
-        self.teeter_stiffness = nb * (teeter_nu**2 - 1.0) * self.blade_second_moment * omega**2  # eq 39
-        self.teeter_damping = 2.0 * rotor.teeter_damping_ratio * teeter_nu * omega * nb * self.blade_second_moment
+        teeter = teeter_spring(rotor, self.blade_second_moment)
+        self.teeter_stiffness, self.teeter_damping = teeter.stiffness, teeter.damping
         self.wing = wing_parts(parameters, nb * self.blade_mass, nb * self.blade_second_moment + rotor.hub_polar_inertia)
         self.aerodynamics = section_aerodynamics(parameters)
         self._parameters = parameters

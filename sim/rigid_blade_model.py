@@ -30,20 +30,20 @@ from sim.aerodynamics import SectionAerodynamics
 from sim.caveats import Caveat, CaveatKind
 from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout
 from sim.frames import hub_rotating
-from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, HubType, SystemParameters
+from sim.parameters import HubType, SystemParameters
 from sim.system_parts import (
     LayoutIndices,
+    aerodynamic_stations,
     mach_limit_caveat,
     rigid_body_rotation_forces,
     section_aerodynamics,
+    teeter_spring,
     wing_line,
     wing_planform,
     wing_parts,
     wing_tip_motion,
 )
 from sim.wing import CondensedWing
-
-AERODYNAMIC_STATIONS = 12
 
 
 @dataclass(frozen=True)
@@ -84,30 +84,23 @@ class RigidBladeProperties:
         blade_mass = float(np.trapezoid(m, r))
         first = float(np.trapezoid(m * s, r))
         second = float(np.trapezoid(m * s * s, r))
-        points, weights = np.polynomial.legendre.leggauss(AERODYNAMIC_STATIONS)
-        start = rotor.root_cutout * radius
-        station_r = start + 0.5 * (points + 1.0) * (radius - start)
-        twist = table.interpolate("twist", station_r / radius) - table.interpolate("twist", np.array([COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0]
+        stations = aerodynamic_stations(parameters)
         omega2 = rotor.rotational_speed**2
         centrifugal = offset * first / second
         coning = (rigid.coning_frequency_per_rev**2 - 1.0 - centrifugal) * second * omega2
-        teeter_nu = rotor.teeter_frequency_factor * rotor.teeter_frequency_per_rev
-        teeter = rotor.blade_count * (teeter_nu**2 - 1.0) * second * omega2  # eq 39, per blade x N_b
+        teeter = teeter_spring(rotor, second)
         flap_damping = 2.0 * rigid.flap_damping_ratio * rigid.coning_frequency_per_rev * rotor.rotational_speed * second
-        teeter_damping = (
-            2.0 * rotor.teeter_damping_ratio * teeter_nu * rotor.rotational_speed * rotor.blade_count * second
-        )
         return cls(
             blade_mass,
             first,
             second,
-            station_r - offset,
-            0.5 * weights * (radius - start),
-            twist,
+            stations.radius - offset,
+            stations.weight,
+            stations.twist,
             coning,
-            teeter,
+            teeter.stiffness,
             flap_damping,
-            teeter_damping,
+            teeter.damping,
             rotor.hub_polar_inertia,
         )
 

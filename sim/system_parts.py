@@ -1,5 +1,6 @@
 """Parts shared by the blade models: the wing tip, pylon and hub rigid bodies, the condensed wing, the section
-aerodynamics (one implementation, used by ``sim.rigid_blade_model`` and ``sim.elastic_blade_model``)."""
+aerodynamics and its stations, the teeter spring (one implementation, used by ``sim.rigid_blade_model`` and
+``sim.elastic_blade_model``)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,53 @@ from sim import jets
 from sim.aerodynamics import SectionAerodynamics
 from sim.caveats import Caveat, CaveatKind
 from sim.frames import wing_tip_rotation
-from sim.parameters import SystemParameters
+from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, RotorParameters, SystemParameters
 from sim.wing import CondensedWing, modal_damping_matrix, rigid_body_mass_matrix
+
+
+AERODYNAMIC_STATIONS = 12
+"""Gauss-Legendre stations of the blade airloads between the root cut-out and the tip."""
+
+
+@dataclass(frozen=True, eq=False)
+class AerodynamicStations:
+    """Radii r [m], quadrature weights dr [m] and twist(r) - twist(0.75 R) [rad] of the blade's aerodynamic stations
+    (``AERODYNAMIC_STATIONS`` Gauss points from the root cut-out to the tip)."""
+
+    radius: np.ndarray
+    weight: np.ndarray
+    twist: np.ndarray
+
+
+def aerodynamic_stations(parameters: SystemParameters) -> AerodynamicStations:
+    rotor = parameters.rotor
+    radius = rotor.radius
+    points, weights = np.polynomial.legendre.leggauss(AERODYNAMIC_STATIONS)
+    start = rotor.root_cutout * radius
+    station_radius = start + 0.5 * (points + 1.0) * (radius - start)
+    table = parameters.blade.section_table
+    twist = (table.interpolate("twist", station_radius / radius)
+             - table.interpolate("twist", np.array([COLLECTIVE_REFERENCE_RADIUS_FRACTION]))[0])
+    return AerodynamicStations(station_radius, 0.5 * weights * (radius - start), twist)
+
+
+@dataclass(frozen=True)
+class TeeterSpring:
+    """Teeter hinge spring [N m/rad] and damper [N m s/rad] of the two-bladed rotor."""
+
+    stiffness: float
+    damping: float
+
+
+def teeter_spring(rotor: RotorParameters, blade_second_moment: float) -> TeeterSpring:
+    """Paper eq 39: the in-vacuo teeter frequency nu_beta = f_nu_beta x ``teeter_frequency_per_rev`` with the
+    teeter inertia N_b I_b (I_b the blade's flap inertia about the rotor centre [kg m^2]) needs the spring
+    K_T = N_b (nu_beta^2 - 1) I_b Omega^2 (the centrifugal stiffness supplies the 1/rev); the damper
+    C_T = 2 zeta_T nu_beta Omega N_b I_b."""
+    omega = rotor.rotational_speed
+    nu = rotor.teeter_frequency_factor * rotor.teeter_frequency_per_rev
+    return TeeterSpring(rotor.blade_count * (nu**2 - 1.0) * blade_second_moment * omega**2,
+                        2.0 * rotor.teeter_damping_ratio * nu * omega * rotor.blade_count * blade_second_moment)
 
 
 @dataclass(frozen=True)

@@ -38,7 +38,8 @@ from scipy.optimize import brentq
 
 from sim.config import load_config
 from sim.models import build_model
-from sim.rigid_blade_model import AERODYNAMIC_STATIONS, OperatingPoint
+from sim.rigid_blade_model import OperatingPoint
+from sim.system_parts import AERODYNAMIC_STATIONS
 from sim.trim import trim_windmill
 
 MODELS = ("rigid", "elastic")
