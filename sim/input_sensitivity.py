@@ -121,6 +121,10 @@ class MeasuredChange:
     quantity: JudgedQuantity
     reference: float | None
     perturbed: float | None
+    elsewhere: tuple[str, ...] = ()
+    """Where a mode's boundary left the range (it became stable, or the mode is missing) while another mode of
+    the same kind of instability is unstable in the perturbed sweep, those instabilities ("zeta1_2 divergence at
+    1.2688"), and the mode-tracking caveats of that sweep: the instability may have changed its name, not gone."""
 
     @property
     def change(self) -> float | None:
@@ -149,7 +153,8 @@ class MeasuredChange:
             return "<start" if value == -math.inf else f"{value:.4f}"
         change = self.change
         return (f"{self.input_key} x{self.factor:g}: {text(self.reference)} -> {text(self.perturbed)}"
-                + ("" if change is None else f" ({change:+.4f})"))
+                + ("" if change is None else f" ({change:+.4f})")
+                + (f" (unstable there instead: {'; '.join(self.elsewhere)})" if self.elsewhere else ""))
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,14 +173,39 @@ class InputSensitivity:
     def changes(self, quantity: JudgedQuantity) -> tuple[MeasuredChange, ...]:
         """Every input that enters ``quantity.model``, with the quantity before and after its change, in the order of
         ``inputs``."""
-        reference = measure(self.reference_sweep(quantity.model), quantity.label, quantity.measure)
+        reference_sweep = self.reference_sweep(quantity.model)
+        reference = measure(reference_sweep, quantity.label, quantity.measure)
         found = []
         for assumed, study in zip(self.inputs, self.perturbed):
             if quantity.model not in assumed.models:
                 continue
-            perturbed = measure(_only_sweep(study, quantity.model), quantity.label, quantity.measure)
-            found.append(MeasuredChange(assumed.key, assumed.factor, quantity, reference, perturbed))
+            sweep = _only_sweep(study, quantity.model)
+            perturbed = measure(sweep, quantity.label, quantity.measure)
+            elsewhere = ()
+            if quantity.measure is Measure.BOUNDARY and reference is not None and (
+                    perturbed is None or math.isnan(perturbed)):
+                elsewhere = _instabilities_of_the_same_kind(reference_sweep, sweep, quantity.label)
+            found.append(MeasuredChange(assumed.key, assumed.factor, quantity, reference, perturbed, elsewhere))
         return tuple(found)
+
+
+def _instabilities_of_the_same_kind(reference: SweepResult, perturbed: SweepResult, label: str) -> tuple[str, ...]:
+    """The other modes of ``perturbed`` unstable with the kind (flutter, divergence) ``label`` has in ``reference``,
+    and ``perturbed``'s mode-tracking caveats, when there are such modes."""
+    try:
+        kind = reference.critical_entry(label).kind
+    except ModeNotFoundError:
+        return ()
+    others = [f"{entry.label} {entry.kind} at " + ("the start" if entry.unstable_from_start else
+                                                   f"{entry.inflow_ratio:.4f}")
+              for entry in perturbed.critical if entry.label != label and entry.unstable and entry.kind == kind]
+    if not others:
+        return ()
+    tracking = sorted({c.inflow_ratio for c in perturbed.caveats
+                       if c.quantity == "mode tracking" and c.inflow_ratio is not None})
+    if tracking:
+        others.append("mode tracking ambiguous at inflow ratio " + ", ".join(f"{r:.4g}" for r in tracking))
+    return tuple(others)
 
 
 def _only_sweep(study: ParametricStudy, model: str) -> SweepResult:

@@ -133,3 +133,25 @@ def test_reasons_are_given_for_the_statements_not_reproduced_with_the_other_conf
     without = statement_reasons([replace(assumed, sensitivity=None)], [statements[0]])[0]
     assert all("no sensitivity" in r.text() for r in without)
     assert math.isclose(torsion.quantities[1].reference, 1.35)
+
+
+def test_a_boundary_that_leaves_the_range_while_another_mode_diverges_says_where():
+    """The rigid torsion divergence (t at 1.26, a real multiplier) is stable with the pitch inertia changed, while a
+    mode named zeta1_2 diverges at 1.27 and the tracking was ambiguous at 1.2 (a split branch renamed, as measured on
+    the baseline with pylon.yaw_inertia x1.2): the change says so instead of only "stable"; the chord flutter
+    becoming stable with no other flutter says nothing more."""
+    from sim.caveats import Caveat, CaveatKind
+
+    sensitivity = _sensitivity()
+    renamed = _sweep("rigid", None, None)
+    divergence = CriticalInflow("zeta1_2", 1.27, 1.0, True, True, False, "zeta1")
+    caveat = Caveat(CaveatKind.NOT_CONVERGED, "mode tracking", "zeta1_2 appeared", 1.2)
+    renamed = replace(renamed, critical=renamed.critical + (divergence,), caveats=(caveat,))
+    perturbed = (_study("pylon.pitch_inertia", renamed, _sweep("elastic", 1.33, 1.337)),) + sensitivity.perturbed[1:]
+    changed = replace(sensitivity, perturbed=perturbed)
+    (torsion, _) = changed.changes(JudgedQuantity("rigid", "t", Measure.BOUNDARY))
+    assert torsion.perturbed is None and torsion.elsewhere == (
+        "zeta1_2 divergence at 1.2700", "mode tracking ambiguous at inflow ratio 1.2")
+    assert "1.2600 -> stable (unstable there instead: zeta1_2 divergence at 1.2700;" in torsion.describe()
+    (chord, _) = changed.changes(JudgedQuantity("rigid", "c", Measure.BOUNDARY))
+    assert chord.perturbed is None and chord.elsewhere == ()  # the only other instability is a divergence
