@@ -7,29 +7,12 @@ import numpy as np
 
 from sim.paper_statements import STATEMENTS, Verdict, evaluate_statements
 from sim.reproduction import Configuration, ConfigurationResults
-from sim.sweep import CriticalInflow, ModeCurve, SweepResult
+from tests.synthetic_sweeps import RATIOS, synthetic_sweep
 
-RATIOS = np.round(np.arange(0.05, 1.6001, 0.05), 10)
-
-
-def _sweep(model: str, torsion: float, chord: float, ratios=RATIOS) -> SweepResult:
-    curves, critical = [], []
-    for label, crossing, frequency, real in (("t", torsion, 1.0, True), ("c", chord, 0.54, False),
-                                             ("b", None, 0.3, False), ("zeta1", None, 1.2, False),
-                                             ("beta1", None, 0.8, False)):
-        if crossing is None:
-            real_part = np.full(ratios.size, -0.02 - 0.01 * ratios)
-        else:
-            real_part = 0.1 * (ratios - crossing)
-        curves.append(ModeCurve(label, label, np.full(ratios.size, frequency), real_part, -real_part / frequency,
-                                np.full(ratios.size, real), np.full(ratios.size, np.nan)))
-        critical.append(CriticalInflow(label, crossing, None if crossing is None else frequency, real, True, False,
-                                       label))
-    return SweepResult(model, ratios, np.zeros(ratios.size), tuple(curves), tuple(critical), True, 0)
 
 
 def _results(rigid: tuple[float, float], elastic: tuple[float, float]) -> ConfigurationResults:
-    sweeps = (_sweep("rigid", *rigid), _sweep("elastic", *elastic))
+    sweeps = (synthetic_sweep("rigid", *rigid), synthetic_sweep("elastic", *elastic))
     return ConfigurationResults(Configuration("synthetic", "synthetic sweeps", ""), sweeps, sweeps, ())
 
 
@@ -95,7 +78,7 @@ def _gj_study(rigid_failed: bool):
         curve = StudyCurve("t", "t", np.array([np.nan, 1.1, 1.26]), np.array([True, False, False]),
                            (None, "divergence", "divergence"), np.full(3, 1.0))
         failures = (StudyFailure(0.8, "trim did not converge"),) if failed else ()
-        sweeps = (None,) * 3 if failed else (_sweep(name, 1.26, 1.18),) * 3
+        sweeps = (None,) * 3 if failed else (synthetic_sweep(name, 1.26, 1.18),) * 3
         return ModelStudy(name, (curve,), failures, sweeps)
 
     return ParametricStudy("wing.torsion_stiffness_factor", None, values, RATIOS,
@@ -116,7 +99,7 @@ def test_a_baseline_grid_without_a_statements_window_leaves_it_not_computed():
     """The chord-damping peak is judged over inflow ratios 0.1-0.4 and the zeta1 damping over 0.3-1.5: sweeps from
     1.55 hold neither, so both statements are not computed (not judged on an empty window)."""
     high = RATIOS[RATIOS >= 1.55]
-    sweeps = (_sweep("rigid", 1.26, 1.18, high), _sweep("elastic", 1.22, 1.38, high))
+    sweeps = (synthetic_sweep("rigid", 1.26, 1.18, ratios=high), synthetic_sweep("elastic", 1.22, 1.38, ratios=high))
     evaluated = {s.identifier: s for s in evaluate_statements(
         ConfigurationResults(Configuration("high", "from 1.55", ""), sweeps, sweeps, ()))}
     for identifier in ("chord-peak", "zeta1-damping"):

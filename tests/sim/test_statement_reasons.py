@@ -14,22 +14,9 @@ from sim.paper_statements import Verdict, evaluate_statements
 from sim.parametric import ModelStudy, ParametricStudy
 from sim.reproduction import Configuration, ConfigurationResults
 from sim.statement_reasons import quantity_reason, statement_reasons
-from sim.sweep import CriticalInflow, ModeCurve, SweepResult
+from sim.sweep import CriticalInflow, SweepResult
+from tests.synthetic_sweeps import RATIOS, synthetic_sweep
 
-RATIOS = np.round(np.arange(0.05, 1.6001, 0.05), 10)
-
-
-def _sweep(model: str, torsion: float, chord: float, beam: float | None = None) -> SweepResult:
-    curves, critical = [], []
-    for label, crossing, frequency, real in (("t", torsion, 1.0, True), ("c", chord, 0.54, False),
-                                             ("b", beam, 0.3, False), ("zeta1", None, 1.2, False),
-                                             ("beta1", None, 0.8, False)):
-        real_part = np.full(RATIOS.size, -0.02 - 0.01 * RATIOS) if crossing is None else 0.1 * (RATIOS - crossing)
-        curves.append(ModeCurve(label, label, np.full(RATIOS.size, frequency), real_part, -real_part / frequency,
-                                np.full(RATIOS.size, real), np.full(RATIOS.size, np.nan)))
-        critical.append(CriticalInflow(label, crossing, None if crossing is None else frequency, real, True, False,
-                                       label))
-    return SweepResult(model, RATIOS, np.zeros(RATIOS.size), tuple(curves), tuple(critical), True, 0)
 
 
 def _study(key: str, rigid: SweepResult | None, elastic: SweepResult) -> ParametricStudy:
@@ -48,11 +35,11 @@ def _sensitivity() -> InputSensitivity:
     """Reference: rigid t 1.26 / c 1.18, elastic t 1.35 / c 1.217 (beam stable). The pitch inertia moves elastic t
     by -0.02 and c by +0.12; the loss factor moves elastic t by +0.0004 (below the resolution) and c by +0.009; the
     radius of gyration (elastic only) makes the beam mode unstable at 1.5."""
-    reference = _study("pylon.pitch_inertia", _sweep("rigid", 1.26, 1.18), _sweep("elastic", 1.35, 1.217))
+    reference = _study("pylon.pitch_inertia", synthetic_sweep("rigid", 1.26, 1.18), synthetic_sweep("elastic", 1.35, 1.217))
     perturbed = (
-        _study("pylon.pitch_inertia", _sweep("rigid", 1.24, 1.28), _sweep("elastic", 1.33, 1.337)),
-        _study("wing.structural_loss_factor", _sweep("rigid", 1.26, 1.19), _sweep("elastic", 1.3504, 1.226)),
-        _study("elastic_blade.mass_radius_of_gyration", None, _sweep("elastic", 1.35, 1.217, beam=1.5)),
+        _study("pylon.pitch_inertia", synthetic_sweep("rigid", 1.24, 1.28), synthetic_sweep("elastic", 1.33, 1.337)),
+        _study("wing.structural_loss_factor", synthetic_sweep("rigid", 1.26, 1.19), synthetic_sweep("elastic", 1.3504, 1.226)),
+        _study("elastic_blade.mass_radius_of_gyration", None, synthetic_sweep("elastic", 1.35, 1.217, beam=1.5)),
     )
     return InputSensitivity(RATIOS, INPUTS, reference, perturbed)
 
@@ -60,7 +47,7 @@ def _sensitivity() -> InputSensitivity:
 def test_the_measures_of_a_sweep_are_its_closed_form_values():
     """Stable modes with Re(s)/Omega = -(0.02 + 0.01 lambda): the decay rises with lambda, so it does not fall above
     1 (0), its peak over 0.1-0.4 is 0.024 and its mean over 0.3-1.5 is 0.029; t crosses zero at 1.35."""
-    sweep = _sweep("elastic", 1.35, 1.217)
+    sweep = synthetic_sweep("elastic", 1.35, 1.217)
     assert measure(sweep, "zeta1", Measure.DECAY_FALL_ABOVE_1) == pytest.approx(0.0, abs=1e-15)
     assert measure(sweep, "zeta1", Measure.PEAK_DECAY_LOW_INFLOW) == pytest.approx(0.024)
     assert measure(sweep, "zeta1", Measure.MEAN_DECAY) == pytest.approx(0.029)
@@ -74,10 +61,10 @@ def test_a_mode_missing_from_a_perturbed_sweep_is_said_and_ranked_as_a_change_of
     """With the loss factor changed the synthetic elastic sweep has no mode b: the reason says "no such mode" (a
     missing mode read as stable would hide a naming failure) and ranks it first, before the size of any change."""
     sensitivity = _sensitivity()
-    beamless = _sweep("elastic", 1.3504, 1.226)
+    beamless = synthetic_sweep("elastic", 1.3504, 1.226)
     beamless = replace(beamless, modes=tuple(m for m in beamless.modes if m.label != "b"),
                        critical=tuple(c for c in beamless.critical if c.label != "b"))
-    perturbed = (sensitivity.perturbed[0], _study("wing.structural_loss_factor", _sweep("rigid", 1.26, 1.19), beamless),
+    perturbed = (sensitivity.perturbed[0], _study("wing.structural_loss_factor", synthetic_sweep("rigid", 1.26, 1.19), beamless),
                  sensitivity.perturbed[2])
     reason = quantity_reason(replace(sensitivity, perturbed=perturbed), JudgedQuantity("elastic", "b", Measure.BOUNDARY))
     assert reason.strongest[0].input_key == "wing.structural_loss_factor"
@@ -115,7 +102,7 @@ def test_reasons_are_given_for_the_statements_not_reproduced_with_the_other_conf
     the paper's values (within 5 %): only 'assumed' gets a reason, which names the pitch inertia and says the
     statement is within 5 % in 'paper'."""
     def results(name, elastic):
-        sweeps = (_sweep("rigid", 1.26, 1.18), _sweep("elastic", *elastic))
+        sweeps = (synthetic_sweep("rigid", 1.26, 1.18), synthetic_sweep("elastic", *elastic))
         return ConfigurationResults(Configuration(name, name, ""), sweeps, sweeps, (), _sensitivity())
 
     assumed, paper = results("assumed", (1.35, 1.217)), results("paper", (1.22, 1.38))
@@ -143,11 +130,11 @@ def test_a_boundary_that_leaves_the_range_while_another_mode_diverges_says_where
     from sim.caveats import Caveat, CaveatKind
 
     sensitivity = _sensitivity()
-    renamed = _sweep("rigid", None, None)
+    renamed = synthetic_sweep("rigid", None, None)
     divergence = CriticalInflow("zeta1_2", 1.27, 1.0, True, True, False, "zeta1")
     caveat = Caveat(CaveatKind.NOT_CONVERGED, "mode tracking", "zeta1_2 appeared", 1.2)
     renamed = replace(renamed, critical=renamed.critical + (divergence,), caveats=(caveat,))
-    perturbed = (_study("pylon.pitch_inertia", renamed, _sweep("elastic", 1.33, 1.337)),) + sensitivity.perturbed[1:]
+    perturbed = (_study("pylon.pitch_inertia", renamed, synthetic_sweep("elastic", 1.33, 1.337)),) + sensitivity.perturbed[1:]
     changed = replace(sensitivity, perturbed=perturbed)
     (torsion, _) = changed.changes(JudgedQuantity("rigid", "t", Measure.BOUNDARY))
     assert torsion.perturbed is None and torsion.elsewhere == (

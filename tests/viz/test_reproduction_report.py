@@ -5,36 +5,20 @@ same configuration without the caveat says it has none."""
 import json
 from dataclasses import replace
 
-import numpy as np
-
 from sim.caveats import Caveat, CaveatKind
 from sim.paper_statements import evaluate_statements
 from sim.reproduction import Configuration, ConfigurationResults, ReproductionPlan
-from sim.sweep import CriticalInflow, ModeCurve, SweepResult
+from tests.synthetic_sweeps import RATIOS, synthetic_sweep
 from viz.reproduction_report import caveat_lines, report_files
 
-RATIOS = np.round(np.arange(0.05, 1.6001, 0.05), 10)
 PLAN = ReproductionPlan(baseline_inflow=tuple(RATIOS), study_inflow=(1.0,), studies=(),
                         flap_factor_inflow=tuple(RATIOS))
 
 
-def _sweep(model: str, torsion: float, chord: float) -> SweepResult:
-    curves, critical = [], []
-    for label, crossing, frequency, real in (("t", torsion, 1.0, True), ("c", chord, 0.54, False),
-                                             ("b", None, 0.3, False), ("zeta1", None, 1.2, False),
-                                             ("beta1", None, 0.8, False)):
-        real_part = np.full(RATIOS.size, -0.02 - 0.01 * RATIOS) if crossing is None else 0.1 * (RATIOS - crossing)
-        curves.append(ModeCurve(label, label, np.full(RATIOS.size, frequency), real_part, -real_part / frequency,
-                                np.full(RATIOS.size, real), np.full(RATIOS.size, np.nan)))
-        critical.append(CriticalInflow(label, crossing, None if crossing is None else frequency, real, True, False,
-                                       label))
-    return SweepResult(model, RATIOS, np.zeros(RATIOS.size), tuple(curves), tuple(critical), True, 0)
-
-
 def test_a_caveat_of_a_sweep_is_in_the_report_and_none_is_said():
     caveat = Caveat(CaveatKind.NOT_REFINED, "critical inflow ratio of c", "the bracket held two crossings", 1.2)
-    elastic = replace(_sweep("elastic", 1.35, 1.217), caveats=(caveat,))
-    sweeps = (_sweep("rigid", 1.26, 1.18), elastic)
+    elastic = replace(synthetic_sweep("elastic", 1.35, 1.217), caveats=(caveat,))
+    sweeps = (synthetic_sweep("rigid", 1.26, 1.18), elastic)
     with_caveat = ConfigurationResults(Configuration("synthetic", "synthetic sweeps", ""), sweeps, sweeps, ())
     lines = caveat_lines(with_caveat)
     assert lines == ["elastic-blade baseline: critical inflow ratio of c not refined at inflow ratio 1.2: the bracket "
@@ -46,7 +30,7 @@ def test_a_caveat_of_a_sweep_is_in_the_report_and_none_is_said():
     document = json.loads(files["report.json"])
     assert [(c["sweep"], c["kind"], c["inflow_ratio"]) for c in document["caveats"]] == [
         ("elastic-blade baseline", "not_refined", 1.2), ("elastic-blade nu_beta factor sweep", "not_refined", 1.2)]
-    clean_sweeps = (sweeps[0], _sweep("elastic", 1.35, 1.217))
+    clean_sweeps = (sweeps[0], synthetic_sweep("elastic", 1.35, 1.217))
     clean = ConfigurationResults(Configuration("clean", "no caveats", ""), clean_sweeps, clean_sweeps, ())
     files = report_files([clean], [evaluate_statements(clean)], PLAN)
     assert "### Caveats (0)" in files["report.md"] and "No sweep of this configuration has a caveat" in files[
