@@ -3,7 +3,9 @@
 A point (``sim.floquet_point.FloquetPoint``) is a pure function of the model (its kind, parameters and options), the
 inflow ratio, the analysis settings and the code that computes it, so its key is the SHA-256 of all of these: the
 model's ``fingerprint()``, the inflow ratio's exact binary value, the settings, and a fingerprint of the source of
-``sim`` and ``ident`` (any change of the code invalidates every entry). Entries are pickles written under a temporary
+``sim`` and ``ident`` (any change of the code that computes points invalidates every entry; the workflow modules of
+``READS_POINTS_ONLY``, which only read computed points, are left out, so a changed verdict rule does not recompute a
+reproduction). Entries are pickles written under a temporary
 name and renamed, so a reader never sees half an entry, and two processes writing the same entry write the same bytes.
 An unreadable entry is recomputed and replaced, never trusted.
 """
@@ -21,16 +23,26 @@ from sim.errors import WhirlflutterError
 from sim.floquet_point import FloquetPoint
 
 CACHE_FORMAT = 1
+READS_POINTS_ONLY = ("sim/paper_statements.py", "sim/statement_reasons.py", "sim/reproduction.py",
+                     "sim/input_sensitivity.py")
+"""Modules that judge, explain or orchestrate computed points and are never imported by the point computation
+(tested): not part of the code fingerprint."""
 
 
 @lru_cache(maxsize=1)
 def code_fingerprint() -> str:
-    """SHA-256 of the source files of the packages ``sim`` and ``ident`` (and the embedded data)."""
+    """SHA-256 of the source files of the packages ``sim`` and ``ident`` (and the embedded data), but
+    ``READS_POINTS_ONLY``."""
+    return source_fingerprint(Path(__file__).resolve().parent.parent)
+
+
+def source_fingerprint(root: Path) -> str:
+    """The fingerprint of ``code_fingerprint`` for the packages under ``root``."""
     digest = hashlib.sha256()
-    root = Path(__file__).resolve().parent.parent
     for package in ("sim", "ident"):
         for path in sorted((root / package).rglob("*")):
-            if path.is_file() and path.suffix in (".py", ".toml", ".csv"):
+            relative = path.relative_to(root).as_posix()
+            if path.is_file() and path.suffix in (".py", ".toml", ".csv") and relative not in READS_POINTS_ONLY:
                 digest.update(str(path.relative_to(root)).encode())
                 digest.update(path.read_bytes())
     return digest.hexdigest()

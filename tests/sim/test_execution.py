@@ -100,3 +100,31 @@ def test_an_interrupted_study_resumes_from_the_cache(tmp_path):
     fresh = parametric_study(config, "wing.torsion_stiffness_factor", values, grid, model_names=("rigid",))
     for a, b in zip(complete.model("rigid").curves, fresh.model("rigid").curves):
         assert np.array_equal(a.critical_inflow_ratio, b.critical_inflow_ratio, equal_nan=True)
+
+
+def test_the_code_fingerprint_follows_the_code_that_computes_points_only(tmp_path):
+    """A changed verdict rule (sim/paper_statements.py) leaves the cache valid, a changed trim (sim/trim.py)
+    invalidates it; and the modules left out are not imported by the point computation (so they cannot change a
+    point), checked in a fresh interpreter."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from sim.point_cache import READS_POINTS_ONLY, source_fingerprint
+
+    root = Path(__file__).resolve().parents[2]
+    for package in ("sim", "ident"):
+        shutil.copytree(root / package, tmp_path / package)
+    before = source_fingerprint(tmp_path)
+    with open(tmp_path / "sim" / "paper_statements.py", "a", encoding="utf-8") as file:
+        file.write("\n# a changed verdict rule\n")
+    assert source_fingerprint(tmp_path) == before
+    with open(tmp_path / "sim" / "trim.py", "a", encoding="utf-8") as file:
+        file.write("\n# a changed trim\n")
+    assert source_fingerprint(tmp_path) != before
+    modules = [path.removesuffix(".py").replace("/", ".") for path in READS_POINTS_ONLY]
+    probe = ("import sys, sim.sweep, sim.stability, sim.models, sim.rigid_blade_model, sim.elastic_blade_model, "
+             f"sim.parametric, sim.point_cache; print([m for m in {modules!r} if m in sys.modules])")
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True)
+    assert result.stdout.strip() == "[]"
