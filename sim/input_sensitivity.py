@@ -112,6 +112,16 @@ def measure(sweep: SweepResult, label: str, kind: Measure) -> float | None:
     return float(np.mean(decay[window])) if window.any() else None
 
 
+def measured_text(value: float | None, kind: Measure) -> str:
+    """A value of ``measure``: "stable" (a boundary outside the range; "-" for a damping feature without a value),
+    "no such mode", "<start" (unstable from the start) or the number."""
+    if value is None:
+        return "stable" if kind is Measure.BOUNDARY else "-"
+    if math.isnan(value):
+        return "no such mode"
+    return "<start" if value == -math.inf else f"{value:.4f}"
+
+
 @dataclass(frozen=True)
 class MeasuredChange:
     """One measure of one mode in one analysis, unperturbed and with one input changed."""
@@ -145,14 +155,10 @@ class MeasuredChange:
         return 1.0 + (self.factor - 1.0) * (target - self.reference) / change
 
     def describe(self) -> str:
-        def text(value):
-            if value is None:
-                return "stable" if self.quantity.measure is Measure.BOUNDARY else "-"
-            if math.isnan(value):
-                return "no such mode"
-            return "<start" if value == -math.inf else f"{value:.4f}"
+        kind = self.quantity.measure
         change = self.change
-        return (f"{self.input_key} x{self.factor:g}: {text(self.reference)} -> {text(self.perturbed)}"
+        return (f"{self.input_key} x{self.factor:g}: {measured_text(self.reference, kind)} -> "
+                f"{measured_text(self.perturbed, kind)}"
                 + ("" if change is None else f" ({change:+.4f})")
                 + (f" (unstable there instead: {'; '.join(self.elsewhere)})" if self.elsewhere else ""))
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sim.input_sensitivity import InputSensitivity, JudgedQuantity, MeasuredChange, Measure
+from sim.input_sensitivity import InputSensitivity, JudgedQuantity, MeasuredChange, Measure, measured_text
 from sim.paper_statements import StatementResult, Verdict, within
 from sim.parametric import STUDY_CRITICAL_TOLERANCE
 
@@ -49,9 +49,7 @@ class QuantityReason:
 
     def text(self) -> str:
         quantity = self.quantity
-        value = ("stable" if self.reference is None else "no such mode" if math.isnan(self.reference)
-                 else "<start" if self.reference == -math.inf else f"{self.reference:.4f}")
-        head = f"{quantity.describe()} {value}"
+        head = f"{quantity.describe()} {measured_text(self.reference, quantity.measure)}"
         if not self.strongest:
             return (f"{head}: moved by no assumed input (each +20 %) by more than "
                     f"{RESOLUTION[quantity.measure]:g}")

@@ -25,7 +25,7 @@ import json
 import math
 
 from sim.caveats import caveat_summary
-from sim.input_sensitivity import InputSensitivity, MeasuredChange, Measure
+from sim.input_sensitivity import InputSensitivity, MeasuredChange, measured_text
 from sim.paper_statements import STATEMENTS, StatementResult, Verdict
 from sim.statement_reasons import StatementReason, statement_reasons
 from sim.reproduction import ConfigurationResults, ReproductionPlan
@@ -272,21 +272,13 @@ def _sensitivity_rows(sensitivity: InputSensitivity) -> tuple[list[str], list[li
         if not changes:
             continue
         reference = next(iter(changes.values())).reference
-        row = [quantity.describe(), _measured(reference, quantity)]
+        row = [quantity.describe(), measured_text(reference, quantity.measure)]
         for assumed in sensitivity.inputs:
             change = changes.get(assumed.key)
-            row.append("-" if change is None else _measured(change.perturbed, quantity) + (
+            row.append("-" if change is None else measured_text(change.perturbed, quantity.measure) + (
                 "" if change.change is None else f" ({change.change:+.4f})"))
         rows.append(row)
     return header, rows
-
-
-def _measured(value, quantity) -> str:
-    if value is None:
-        return "stable" if quantity.measure is Measure.BOUNDARY else "-"
-    if math.isnan(value):
-        return "no such mode"
-    return "<start" if value == -math.inf else f"{value:.4f}"
 
 
 def _json_number(value):
