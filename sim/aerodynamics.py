@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.jets import namespace
 from sim.parameters import MachCorrection
 
 
@@ -54,10 +55,11 @@ class SectionAerodynamics:
 
     def compressibility_factor(self, speed: np.ndarray) -> np.ndarray:
         """1 / sqrt(1 - M^2) (Prandtl-Glauert), M limited to ``mach_limit``; 1 without correction."""
+        xp = namespace(speed)
         if self.mach_correction is MachCorrection.NONE:
-            return np.ones_like(speed)
-        mach = np.minimum(speed / self.speed_of_sound, self.mach_limit)
-        return 1.0 / np.sqrt(1.0 - mach * mach)
+            return xp.ones_like(speed)
+        mach = xp.minimum(speed / self.speed_of_sound, self.mach_limit)
+        return 1.0 / xp.sqrt(1.0 - mach * mach)
 
     def airloads(
         self,
@@ -74,8 +76,9 @@ class SectionAerodynamics:
 
     def _circulatory(self, w_y: np.ndarray, w_z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Speed U and the circulatory chordwise and normal forces per unit span (lift and drag, module docstring)."""
-        speed = np.sqrt(w_y * w_y + w_z * w_z)
-        angle_of_attack = np.arctan2(w_z, -w_y)
+        xp = namespace(w_y, w_z)
+        speed = xp.sqrt(w_y * w_y + w_z * w_z)
+        angle_of_attack = xp.arctan2(w_z, -w_y)
         lift_slope = self.lift_curve_slope * self.compressibility_factor(speed)
         half_rho_u_c = 0.5 * self.density * speed * self.chord
         lift_coefficient = lift_slope * angle_of_attack

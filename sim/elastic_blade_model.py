@@ -100,6 +100,7 @@ from sim.blade_strain_energy import bending_torsion_coupling, tension_centre_ene
 from sim.caveats import Caveat
 from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout
 from sim.errors import WhirlflutterError
+from sim.finite_differences import difference_jacobians
 from sim.frames import hub_rotating
 from sim.parameters import HubType, SystemParameters
 from sim.rigid_blade_model import (
@@ -481,6 +482,24 @@ class ElasticBladeModel:
         return groups
 
     # ------------------------------------------------------------------------------------------------ residual
+    def jacobians(self, time, displacement, velocity, acceleration):
+        """K = dR/dq, C = dR/dqdot, M = dR/dqddot by the one finite-difference rule (``sim.finite_differences``):
+        each (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
+        q = np.asarray(displacement, dtype=float)
+        single = q.ndim == 1
+        q = np.atleast_2d(q)
+        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
+        scales = np.array([self.parameters.rotor.radius if dof.unit == "m" else 1.0 for dof in self.layout.dofs])
+        stiffness, damping, mass, _ = difference_jacobians(
+            self.residual, t, q, np.broadcast_to(velocity, q.shape), np.broadcast_to(acceleration, q.shape),
+            scales=scales, rate_scales=scales * self.parameters.rotor.rotational_speed)
+        return (stiffness[0], damping[0], mass[0]) if single else (stiffness, damping, mass)
+
+    @property
+    def residual_evaluations_per_jacobian(self) -> int:
+        """5 n + 1 residual rows per state (``sim.finite_differences``)."""
+        return 5 * self.dimension + 1
+
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """R(t, q, qdot, qddot) [N, N m or N m^(1/2) kg^(-1/2) per coordinate]; inputs (n,) or (batch, n)."""
         q = np.asarray(displacement, dtype=float)
@@ -520,7 +539,8 @@ class ElasticBladeModel:
         rotor = params.rotor
         omega = rotor.rotational_speed
         q_jet = np.stack([q, qd, qdd])  # (3, B, n)
-        motion = wing_tip_motion(params, q_jet, index)
+        motion = wing_tip_motion(params.pylon.mast_height, params.pylon.centre_of_mass_forward_of_elastic_axis, q_jet,
+                                 index)
         blade_phase = 2.0 * np.pi * np.arange(self.blade_count) / self.blade_count
         psi = q_jet[..., index.rotor_azimuth]
         azimuth = np.stack([omega * t + psi[0], omega + psi[1], psi[2]])[..., None] + np.stack(

@@ -6,6 +6,9 @@ chain (sums, products, sines, matrix products) gives the exact velocity and acce
 rotation, Coriolis and centrifugal terms of the equations of motion come out of the position vector (paper eqs
 16-18) instead of being added by hand. With qdot = e_i, qddot = 0 and a constant time jet, the first-order part is
 the partial velocity dr/dq_i used to project forces (virtual work).
+
+Every function is functional (no in-place writes) and works on NumPy arrays and on JAX arrays alike (``namespace``),
+so that the same kinematics serves the NumPy evaluation and the compiled residual (``sim.compiled_residual``).
 """
 
 from __future__ import annotations
@@ -13,42 +16,54 @@ from __future__ import annotations
 import numpy as np
 
 
+def namespace(*arrays):
+    """The array module of ``arrays``: ``jax.numpy`` when any of them is a JAX array (or tracer), else NumPy."""
+    for array in arrays:
+        if type(array).__module__.startswith("jax"):
+            import jax.numpy
+
+            return jax.numpy
+    return np
+
+
+def replaced(array: np.ndarray, index, value) -> np.ndarray:
+    """A copy of ``array`` with ``array[index] = value`` (the functional form of an indexed assignment)."""
+    xp = namespace(array, value)
+    if xp is np:
+        out = array.copy()
+        out[index] = value
+        return out
+    return array.at[index].set(value)
+
+
 def constant(value: np.ndarray) -> np.ndarray:
     """Jet of a quantity that does not change in time."""
-    value = np.asarray(value, dtype=float)
-    return np.stack([value, np.zeros_like(value), np.zeros_like(value)])
+    xp = namespace(value)
+    value = xp.asarray(value, dtype=float)
+    return xp.stack([value, xp.zeros_like(value), xp.zeros_like(value)])
 
 
 def multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Jet of a(t) b(t) (elementwise, broadcasting): Leibniz rule."""
-    first = a[0] * b[0]
-    out = np.empty((3,) + first.shape)
-    out[0] = first
-    out[1] = a[1] * b[0] + a[0] * b[1]
-    out[2] = a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2]
-    return out
+    xp = namespace(a, b)
+    return xp.stack([a[0] * b[0], a[1] * b[0] + a[0] * b[1], a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2]])
 
 
 def sine_cosine(angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Jets of sin(angle(t)) and cos(angle(t))."""
-    s, c = np.sin(angle[0]), np.cos(angle[0])
+    xp = namespace(angle)
+    s, c = xp.sin(angle[0]), xp.cos(angle[0])
     rate, second = angle[1], angle[2]
     rate_squared = rate * rate
-    sine = np.empty_like(angle)
-    cosine = np.empty_like(angle)
-    sine[0], sine[1], sine[2] = s, c * rate, c * second - s * rate_squared
-    cosine[0], cosine[1], cosine[2] = c, -s * rate, -s * second - c * rate_squared
+    sine = xp.stack([s, c * rate, c * second - s * rate_squared])
+    cosine = xp.stack([c, -s * rate, -s * second - c * rate_squared])
     return sine, cosine
 
 
 def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Jet of the matrix product A(t) B(t) (also matrix-vector with b[..., None])."""
-    first = a[0] @ b[0]
-    out = np.empty((3,) + first.shape)
-    out[0] = first
-    out[1] = a[1] @ b[0] + a[0] @ b[1]
-    out[2] = a[2] @ b[0] + 2.0 * (a[1] @ b[1]) + a[0] @ b[2]
-    return out
+    xp = namespace(a, b)
+    return xp.stack([a[0] @ b[0], a[1] @ b[0] + a[0] @ b[1], a[2] @ b[0] + 2.0 * (a[1] @ b[1]) + a[0] @ b[2]])
 
 
 def matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -56,7 +71,7 @@ def matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
     return matmul(a, v[..., None])[..., 0]
 
 
-def apply_to_constant(a: np.ndarray, vector: np.ndarray) -> np.ndarray:
+def apply_to_constant(a: np.ndarray, vector) -> np.ndarray:
     """Jet of A(t) v for a constant vector v (3,)."""
     return a @ np.asarray(vector, dtype=float)
 
@@ -66,15 +81,16 @@ def rotation(axis: int, angle: np.ndarray) -> np.ndarray:
 
     The matrix maps components in the rotated frame to components in the parent frame.
     """
+    xp = namespace(angle)
     s, c = sine_cosine(angle)
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    matrix = np.zeros(c.shape + (3, 3))
-    matrix[0, ..., axis, axis] = 1.0
-    matrix[..., i, i] = c
-    matrix[..., j, j] = c
-    matrix[..., i, j] = -s
-    matrix[..., j, i] = s
-    return matrix
+    one = xp.stack([xp.ones_like(angle[0]), xp.zeros_like(angle[0]), xp.zeros_like(angle[0])])
+    zero = xp.zeros_like(c)
+    entries = [[zero] * 3 for _ in range(3)]
+    entries[axis][axis] = one
+    entries[i][i], entries[j][j] = c, c
+    entries[i][j], entries[j][i] = -s, s
+    return xp.stack([xp.stack(row, axis=-1) for row in entries], axis=-2)
 
 
 def angular_velocity(rotation_jet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -82,28 +98,23 @@ def angular_velocity(rotation_jet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     omega~ = Cdot C^T and d(omega~)/dt = Cddot C^T + Cdot Cdot^T; the axial vectors of their skew parts.
     """
+    xp = namespace(rotation_jet)
     c0, c1, c2 = rotation_jet
-    c0t = np.swapaxes(c0, -1, -2)
+    c0t = xp.swapaxes(c0, -1, -2)
     omega_matrix = c1 @ c0t
-    alpha_matrix = c2 @ c0t + c1 @ np.swapaxes(c1, -1, -2)
+    alpha_matrix = c2 @ c0t + c1 @ xp.swapaxes(c1, -1, -2)
     return _axial(omega_matrix), _axial(alpha_matrix)
 
 
 def _axial(matrix: np.ndarray) -> np.ndarray:
-    out = np.empty(matrix.shape[:-1])
-    out[..., 0] = matrix[..., 2, 1] - matrix[..., 1, 2]
-    out[..., 1] = matrix[..., 0, 2] - matrix[..., 2, 0]
-    out[..., 2] = matrix[..., 1, 0] - matrix[..., 0, 1]
-    return 0.5 * out
+    xp = namespace(matrix)
+    return 0.5 * xp.stack([matrix[..., 2, 1] - matrix[..., 1, 2], matrix[..., 0, 2] - matrix[..., 2, 0],
+                           matrix[..., 1, 0] - matrix[..., 0, 1]], axis=-1)
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b over the last axis (3), broadcasting; a lean replacement of numpy.cross for small batches."""
+    xp = namespace(a, b)
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    first = a1 * b2 - a2 * b1
-    out = np.empty(first.shape + (3,))
-    out[..., 0] = first
-    out[..., 1] = a2 * b0 - a0 * b2
-    out[..., 2] = a0 * b1 - a1 * b0
-    return out
+    return xp.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)

@@ -2,9 +2,9 @@
 
     M = dR/dqddot,  C = dR/dqdot,  K = dR/dq   at (t_k, q*, 0, 0), t_k = k T / N over one revolution T = 2 pi / Omega,
 
-by finite differences of the same residual the time integrator marches (no second, hand-linearised copy of the
-equations). R is linear in qddot, so M is exact from one-sided differences; C and K use central differences with a
-step relative to each coordinate's scale. The first-order system x = (q - q*, qdot),
+from the Jacobians of the same residual the time integrator marches (no second, hand-linearised copy of the
+equations): exact ones where the residual is compiled (automatic differentiation, ``sim.compiled_residual``), else
+the one finite-difference rule of ``sim.finite_differences``. The first-order system x = (q - q*, qdot),
 
     x' = A(t) x,   A = [[0, I], [-M^-1 K, -M^-1 C]],
 
@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 DEFAULT_AZIMUTH_SAMPLES = 16
-RELATIVE_STEP = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,34 +76,18 @@ def _usable_passages(model, trim_displacement, azimuth_samples: int, period_frac
 
 
 def jacobians(model, times: np.ndarray, displacement: np.ndarray, velocity=None, acceleration=None):
-    """dR/dqddot, dR/dqdot, dR/dq at each time (arrays (N, n, n)), with one batched residual call."""
+    """dR/dqddot, dR/dqdot, dR/dq at each time (arrays (N, n, n)) from the model's ``jacobians`` (exact for a
+    compiled residual, else the one finite-difference rule of ``sim.finite_differences``), and the number of states
+    evaluated."""
     n = model.dimension
     times = np.atleast_1d(np.asarray(times, dtype=float))
     count = len(times)
-    q0 = np.asarray(displacement, dtype=float)
-    qd0 = np.zeros(n) if velocity is None else np.asarray(velocity, dtype=float)
-    qdd0 = np.zeros(n) if acceleration is None else np.asarray(acceleration, dtype=float)
-    steps = RELATIVE_STEP * np.maximum(1.0, np.abs(q0)) * model_scales(model)
-    rate_steps = steps * model.parameters.rotor.rotational_speed
-    eye = np.eye(n)
-    # stacks per time: base, +qdd_i (n), +-qd_i (2n), +-q_i (2n)
-    blocks = 1 + 5 * n
-    q = np.repeat(q0[None], blocks, axis=0)
-    qd = np.repeat(qd0[None], blocks, axis=0)
-    qdd = np.repeat(qdd0[None], blocks, axis=0)
-    qdd[1 : 1 + n] += eye
-    qd[1 + n : 1 + 2 * n] += eye * rate_steps
-    qd[1 + 2 * n : 1 + 3 * n] -= eye * rate_steps
-    q[1 + 3 * n : 1 + 4 * n] += eye * steps
-    q[1 + 4 * n : 1 + 5 * n] -= eye * steps
-    all_t = np.repeat(times, blocks)
-    residual = model.residual(all_t, np.tile(q, (count, 1)), np.tile(qd, (count, 1)), np.tile(qdd, (count, 1)))
-    residual = residual.reshape(count, blocks, n)
-    base = residual[:, 0]
-    mass = np.swapaxes(residual[:, 1 : 1 + n] - base[:, None], 1, 2)
-    damping = np.swapaxes(residual[:, 1 + n : 1 + 2 * n] - residual[:, 1 + 2 * n : 1 + 3 * n], 1, 2) / (2.0 * rate_steps)
-    stiffness = np.swapaxes(residual[:, 1 + 3 * n : 1 + 4 * n] - residual[:, 1 + 4 * n : 1 + 5 * n], 1, 2) / (2.0 * steps)
-    return mass, damping, stiffness, count * blocks
+    q = np.broadcast_to(np.asarray(displacement, dtype=float), (count, n))
+    qd = np.zeros((count, n)) if velocity is None else np.broadcast_to(np.asarray(velocity, dtype=float), (count, n))
+    qdd = (np.zeros((count, n)) if acceleration is None
+           else np.broadcast_to(np.asarray(acceleration, dtype=float), (count, n)))
+    stiffness, damping, mass = model.jacobians(times, q, qd, qdd)
+    return mass, damping, stiffness, count * model.residual_evaluations_per_jacobian
 
 
 def model_scales(model) -> np.ndarray:

@@ -37,6 +37,14 @@ class ProprotorModel(Protocol):
 
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray: ...
 
+    def jacobians(self, time, displacement, velocity, acceleration) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(K, C, M) = (dR/dq, dR/dqdot, dR/dqddot), each (n, n) for one state or (batch, n, n); exact where the
+        residual is compiled, else the one finite-difference rule (``sim.finite_differences``)."""
+
+    @property
+    def residual_evaluations_per_jacobian(self) -> int:
+        """Residual rows one state's ``jacobians`` costs (1 for exact Jacobians, 5 n + 1 for finite differences)."""
+
     def rotor_loads(self, time, displacement, velocity, acceleration) -> RotorLoads:
         """Rotor thrust along the shaft and aerodynamic torque at one state."""
 

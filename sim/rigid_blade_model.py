@@ -20,8 +20,10 @@ Gravity is not modelled (airplane-mode stability about a steady state).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -153,6 +155,35 @@ class RigidBladeModel:
         self.linear_stiffness = stiffness
         self.linear_damping = damping
         assert stiffness.shape == (n, n)
+        self._structure = RigidResidualStructure(_shared.layout_indices, self.blade_count,
+                                                 tuple(int(i) for i in _shared.lag_indices), vacuum)
+        pylon = parameters.pylon
+        hub_inertia = props.hub_polar_inertia
+        self._residual_data = RigidResidualData(
+            rotational_speed=omega,
+            precone=rotor.precone,
+            hinge_offset=parameters.rigid_blade.hinge_offset,
+            mast_height=pylon.mast_height,
+            pylon_centre_of_mass_forward=pylon.centre_of_mass_forward_of_elastic_axis,
+            pylon_mass=pylon.mass,
+            pylon_inertia=np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia]),
+            hub_inertia=np.diag([0.5 * hub_inertia, 0.5 * hub_inertia, hub_inertia]),
+            blade_mass=props.blade_mass,
+            blade_first_moment=props.blade_first_moment,
+            blade_second_moment=props.blade_second_moment,
+            station_span=props.station_span,
+            station_weight=props.station_weight,
+            station_twist=props.station_twist,
+            flap_map=_shared.flap_map,
+            pitch_flap_map=_shared.pitch_flap_map,
+            flight_speed=speed,
+            induced_velocity=operating_point.induced_velocity,
+            collective=operating_point.collective,
+            aerodynamics=_shared.aerodynamics,
+            linear_stiffness=stiffness,
+            linear_damping=damping,
+            wing_mass=_shared.wing_mass,
+        )
 
     @property
     def wing_structure(self) -> tuple[np.ndarray, np.ndarray]:
@@ -238,139 +269,68 @@ class RigidBladeModel:
         qdd = np.atleast_2d(np.asarray(acceleration, dtype=float))
         batch = q.shape[0]
         t = np.broadcast_to(np.asarray(time, dtype=float), (batch,))
-        result = self._residual(t, q, qd, qdd)
+        result = self._compiled.evaluate(self._packed_data, t, q, qd, qdd)
         return result[0] if single else result
 
-    def _residual(self, t, q, qd, qdd) -> np.ndarray:
-        kin = self._kinematics(t, q, qd, qdd)
-        inertia = self._inertial_forces(kin)
-        aero = 0.0 if self.vacuum else self._aerodynamic_forces(kin)[0]
-        structural = q @ self.linear_stiffness.T + qd @ self.linear_damping.T + qdd @ self._shared.wing_mass.T
-        return inertia - aero + structural
+    def jacobians(self, time, displacement, velocity, acceleration) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Exact K = dR/dq, C = dR/dqdot, M = dR/dqddot (automatic differentiation of the compiled residual): each
+        (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
+        q = np.asarray(displacement, dtype=float)
+        single = q.ndim == 1
+        q = np.atleast_2d(q)
+        qd = np.broadcast_to(np.asarray(velocity, dtype=float), q.shape)
+        qdd = np.broadcast_to(np.asarray(acceleration, dtype=float), q.shape)
+        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
+        stiffness, damping, mass = self._compiled.jacobians(self._packed_data, t, q, qd, qdd)
+        return (stiffness[0], damping[0], mass[0]) if single else (stiffness, damping, mass)
+
+    @property
+    def residual_evaluations_per_jacobian(self) -> int:
+        """1: the exact Jacobians at a state cost one (differentiated) evaluation of the compiled residual."""
+        return 1
+
+    def numpy_residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
+        """The residual evaluated by NumPy from the same source (no compilation): the reference of the compiled
+        one, and what one-off evaluations may use."""
+        q = np.atleast_2d(np.asarray(displacement, dtype=float))
+        qd = np.atleast_2d(np.asarray(velocity, dtype=float))
+        qdd = np.atleast_2d(np.asarray(acceleration, dtype=float))
+        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
+        result = rigid_residual(self._structure, self.residual_data, t, q, qd, qdd)
+        return result[0] if np.ndim(displacement) == 1 else result
+
+    @property
+    def _compiled(self):
+        from sim.compiled_residual import compiled_residual
+
+        return compiled_residual(rigid_residual, self._structure)
+
+    @functools.cached_property
+    def _packed_data(self):
+        from sim.compiled_residual import PackedData
+
+        return PackedData(self._residual_data)
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("_packed_data", None)  # rebuilt on first use (holds the pytree layout)
+        return state
 
     def _kinematics(self, t, q, qd, qdd) -> "_Kinematics":
-        """Jets (value, rate, acceleration) of the actual motion and partial velocities dr/dq_i.
-
-        Partial velocities are geometric: a point p downstream of a rotational joint of world axis a through the
-        point o moves by dp/dtheta = a x (p - o); translations move every point by their unit vector.
-        """
-        shared = self._shared
-        index = shared.layout_indices
-        params = self.parameters
-        rotor = params.rotor
-        omega = rotor.rotational_speed
-        batch, n = q.shape
-        q_jet = np.stack([q, qd, qdd])  # (3, B, n)
-        motion = wing_tip_motion(params, q_jet, index)
-        wing_rotation, hub, pylon_centre = motion.wing_rotation, motion.hub, motion.pylon_centre
-        blade_phase = 2.0 * np.pi * np.arange(self.blade_count) / self.blade_count
-        psi = q_jet[..., index.rotor_azimuth]
-        azimuth = np.stack([omega * t + psi[0], omega + psi[1], psi[2]])[..., None] + np.stack(
-            [blade_phase, np.zeros_like(blade_phase), np.zeros_like(blade_phase)]
-        )[:, None, :]  # (3, B, Nb)
-        rotating = hub_rotating(wing_rotation[:, :, None], azimuth)  # (3, B, Nb, 3, 3)
-        flap = np.einsum("obi,mi->obm", q_jet, shared.flap_map)
-        flap[0] += rotor.precone
-        flapped = jets.matmul(rotating, jets.rotation(1, -flap))
-        blade_frame = jets.matmul(flapped, jets.rotation(2, q_jet[..., shared.lag_indices]))
-        axis = blade_frame[..., :, 0]  # (3, B, Nb, 3)
-        hinge = hub[:, :, None, :] + params.rigid_blade.hinge_offset * rotating[..., :, 0]
-        pitch_flap = np.einsum("obi,mi->obm", q_jet, shared.pitch_flap_map)
-
-        tip_axes = motion.tip_axes  # world rotation axis of each wing-tip rotation DOF (B, n, 3)
-        shaft = rotating[0, :, 0, :, 2]  # z_H (B, 3)
-        wing_partials = motion.partials
-        pylon_partial = wing_partials(pylon_centre[0])  # (B, n, 3)
-        hinge_partial = wing_partials(hinge[0])  # (B, n, Nb, 3)
-        hinge_partial[:, index.rotor_azimuth] = jets.cross(shaft[:, None, :], hinge[0] - hub[0][:, None, :])
-        # blade axis direction: rotations of every upstream joint
-        flap_axis = -rotating[0][..., :, 1]  # (B, Nb, 3)
-        lag_axis = flapped[0][..., :, 2]
-        joint_axes = tip_axes[:, :, None, :] + np.zeros((1, 1, self.blade_count, 1))
-        joint_axes[:, index.rotor_azimuth] = shaft[:, None, :]
-        joint_axes = joint_axes + shared.flap_map.T[None, :, :, None] * flap_axis[:, None]
-        joint_axes[:, shared.lag_indices, np.arange(self.blade_count)] = lag_axis
-        axis_partial = jets.cross(joint_axes, axis[0][:, None])  # (B, n, Nb, 3)
-        wing_angular_partial = tip_axes  # (B, n, 3)
-        hub_angular_partial = tip_axes.copy()
-        hub_angular_partial[:, index.rotor_azimuth] = shaft
-        return _Kinematics(
-            wing_rotation=wing_rotation,
-            pylon_centre=pylon_centre,
-            hub=hub,
-            hub_rotation=rotating[:, :, 0],
-            hinge=hinge,
-            blade_frame=blade_frame,
-            axis=axis,
-            pitch_flap=pitch_flap,
-            pylon_partial=pylon_partial,
-            hinge_partial=hinge_partial,
-            axis_partial=axis_partial,
-            wing_angular_partial=wing_angular_partial,
-            hub_angular_partial=hub_angular_partial,
-        )
-
-    def _inertial_forces(self, kin) -> np.ndarray:
-        props = self._shared.properties
-        params = self.parameters
-        # blades: Q_i = dr_e/dq_i . (M a_e + S b'') + db/dq_i . (S a_e + I b'')
-        hinge_acc = kin.hinge[2]  # (B, Nb, 3)
-        axis_acc = kin.axis[2]
-        force_hinge = props.blade_mass * hinge_acc + props.blade_first_moment * axis_acc
-        force_axis = props.blade_first_moment * hinge_acc + props.blade_second_moment * axis_acc
-        q_blades = np.einsum("bimk,bmk->bi", kin.hinge_partial, force_hinge) + np.einsum(
-            "bimk,bmk->bi", kin.axis_partial, force_axis
-        )
-        pylon = params.pylon
-        q_pylon = pylon.mass * np.einsum("bik,bk->bi", kin.pylon_partial, kin.pylon_centre[2])
-        q_pylon += rigid_body_rotation_forces(
-            kin.wing_rotation,
-            kin.wing_angular_partial,
-            np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia]),
-        )
-        j_hub = props.hub_polar_inertia
-        q_hub = rigid_body_rotation_forces(
-            kin.hub_rotation, kin.hub_angular_partial, np.diag([0.5 * j_hub, 0.5 * j_hub, j_hub])
-        )
-        return q_blades + q_pylon + q_hub
+        return _kinematics(self._structure, self.residual_data, t, q, qd, qdd)
 
     def _aerodynamic_forces(self, kin) -> tuple[np.ndarray, np.ndarray]:
-        """Generalised airloads (B, n) and the resultant blade airload (B, 3) in inertial components."""
-        shared = self._shared
-        props = shared.properties
-        op = self.operating_point
-        s = props.station_span  # (K,)
-        frame = kin.blade_frame  # (3, B, Nb, 3, 3)
-        hinge = kin.hinge  # (3, B, Nb, 3)
-        axis = kin.axis
-        point_velocity = hinge[1][..., None, :] + s[:, None] * axis[1][..., None, :]  # (B, Nb, K, 3)
-        point_acceleration = hinge[2][..., None, :] + s[:, None] * axis[2][..., None, :]
-        shaft = kin.hub_rotation[0, :, :, 2]  # z_H in inertial components (B, 3)
-        air = np.zeros_like(point_velocity)
-        air[..., 0] = self.flight_speed
-        air = air - op.induced_velocity * shaft[:, None, None, :]
-        relative = air - point_velocity  # air velocity relative to the section, inertial comps
-        frame_t = np.swapaxes(frame[0], -1, -2)  # inertial -> blade
-        relative_blade = np.einsum("bmij,bmkj->bmki", frame_t, relative)
-        acceleration_blade = np.einsum("bmij,bmkj->bmki", frame_t, point_acceleration)
-        omega_blade, _ = jets.angular_velocity(frame)  # inertial comps (B, Nb, 3)
-        omega_blade_b = np.einsum("bmij,bmj->bmi", frame_t, omega_blade)
-        pitch = op.collective + props.station_twist + kin.pitch_flap[0][..., None]  # (B, Nb, K)
-        pitch_rate = omega_blade_b[..., 0][..., None] + kin.pitch_flap[1][..., None]
-        cos_p, sin_p = np.cos(pitch), np.sin(pitch)
-        w_y = cos_p * relative_blade[..., 1] + sin_p * relative_blade[..., 2]
-        w_z = -sin_p * relative_blade[..., 1] + cos_p * relative_blade[..., 2]
-        a_z = -sin_p * acceleration_blade[..., 1] + cos_p * acceleration_blade[..., 2]
-        f_y, f_z = shared.aerodynamics.airloads(w_y, w_z, a_z, pitch_rate)
-        force_blade = np.stack([np.zeros_like(f_y), cos_p * f_y - sin_p * f_z, sin_p * f_y + cos_p * f_z], axis=-1)
-        force = np.einsum("bmij,bmkj->bmki", frame[0], force_blade) * props.station_weight[:, None]  # (B,Nb,K,3)
-        # partial velocities of the stations: dr/dq_i = dr_e/dq_i + s db/dq_i
-        total_hinge = force.sum(axis=2)  # (B, Nb, 3)
-        total_axis = np.einsum("bmkj,k->bmj", force, s)
-        generalized = np.einsum("bimk,bmk->bi", kin.hinge_partial, total_hinge) + np.einsum(
-            "bimk,bmk->bi", kin.axis_partial, total_axis
-        )
-        return generalized, total_hinge.sum(axis=1)
+        return _aerodynamic_forces(self.residual_data, kin)
+
+    @property
+    def residual_data(self) -> "RigidResidualData":
+        """The numbers the residual reads at this operating point (``rigid_residual``)."""
+        return self._residual_data
+
+    @property
+    def residual_structure(self) -> "RigidResidualStructure":
+        """The residual's structure: what a compiled residual is specialised on (``rigid_residual``)."""
+        return self._structure
 
     # ---------------------------------------------------------------------------------------- energy, geometry
     def mechanical_energy(self, time, displacement, velocity) -> np.ndarray:
@@ -436,15 +396,13 @@ class RigidBladeModel:
     # ---------------------------------------------------------------------------------------- rotor loads
     def rotor_loads(self, time, displacement, velocity, acceleration) -> "RotorLoads":
         """Rotor thrust [N] (along the shaft, forward positive) and aerodynamic torque [N m] (in the direction of
-        rotation: positive drives the rotor) at one state."""
-        q = np.atleast_2d(np.asarray(displacement, dtype=float))
-        kin = self._kinematics(
-            np.atleast_1d(float(time)), q, np.atleast_2d(velocity).astype(float), np.atleast_2d(acceleration).astype(float)
-        )
-        generalized, resultant = self._aerodynamic_forces(kin)
-        shaft = kin.hub_rotation[0, 0, :, 2]
-        torque = generalized[0, self._shared.layout_indices.rotor_azimuth]
-        return RotorLoads(thrust=float(resultant[0] @ shaft), torque=float(torque))
+        rotation: positive drives the rotor) at one state (``rigid_rotor_loads``, compiled)."""
+        from sim.compiled_residual import compiled_residual
+
+        row = lambda x: np.atleast_2d(np.asarray(x, dtype=float))  # noqa: E731
+        loads = compiled_residual(rigid_rotor_loads, self._structure).evaluate(
+            self._packed_data, np.atleast_1d(float(time)), row(displacement), row(velocity), row(acceleration))
+        return RotorLoads(thrust=float(loads[0, 0]), torque=float(loads[0, 1]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -556,3 +514,176 @@ class _SharedData:
             lumped,
         )
 
+
+
+@dataclass(frozen=True)
+class RigidResidualStructure:
+    """What the rigid-blade residual is specialised on (hashable; a compiled residual is built once per structure):
+    the layout's wing-tip and azimuth indices, the blade count, the lag coordinates, whether airloads act."""
+
+    layout_indices: LayoutIndices
+    blade_count: int
+    lag_indices: tuple[int, ...]
+    vacuum: bool
+
+
+class RigidResidualData(NamedTuple):
+    """Every number the rigid-blade residual reads, SI (a pytree: the compiled residual takes it as an argument, so
+    that another operating point or parameter set reuses the compiled code)."""
+
+    rotational_speed: float
+    precone: float
+    hinge_offset: float
+    mast_height: float
+    pylon_centre_of_mass_forward: float
+    pylon_mass: float
+    pylon_inertia: np.ndarray  # (3, 3) body axes
+    hub_inertia: np.ndarray  # (3, 3) hub axes
+    blade_mass: float
+    blade_first_moment: float
+    blade_second_moment: float
+    station_span: np.ndarray  # (K,) from the hinge [m]
+    station_weight: np.ndarray  # (K,) [m]
+    station_twist: np.ndarray  # (K,) [rad]
+    flap_map: np.ndarray  # (Nb, n)
+    pitch_flap_map: np.ndarray  # (Nb, n)
+    flight_speed: float
+    induced_velocity: float
+    collective: float
+    aerodynamics: SectionAerodynamics
+    linear_stiffness: np.ndarray  # (n, n)
+    linear_damping: np.ndarray  # (n, n)
+    wing_mass: np.ndarray  # (n, n)
+
+
+def rigid_residual(structure: RigidResidualStructure, data: RigidResidualData, t, q, qd, qdd):
+    """R = Q_inertia - Q_aero + K_s q + C_s qdot + M_w qddot (module docstring) for (B,) times and (B, n) states;
+    NumPy or JAX arrays (``sim.jets.namespace``)."""
+    kin = _kinematics(structure, data, t, q, qd, qdd)
+    inertia = _inertial_forces(data, kin)
+    aero = 0.0 if structure.vacuum else _aerodynamic_forces(data, kin)[0]
+    structural = q @ data.linear_stiffness.T + qd @ data.linear_damping.T + qdd @ data.wing_mass.T
+    return inertia - aero + structural
+
+
+def rigid_rotor_loads(structure: RigidResidualStructure, data: RigidResidualData, t, q, qd, qdd):
+    """(B, 2): rotor thrust along the shaft [N] and the aerodynamic torque on the rotor azimuth [N m] (positive drives
+    the rotor)."""
+    xp = jets.namespace(t, q, qd, qdd)
+    kin = _kinematics(structure, data, t, q, qd, qdd)
+    generalized, resultant = _aerodynamic_forces(data, kin)
+    shaft = kin.hub_rotation[0, :, :, 2]
+    thrust = xp.sum(resultant * shaft, axis=-1)
+    return xp.stack([thrust, generalized[:, structure.layout_indices.rotor_azimuth]], axis=-1)
+
+
+def _kinematics(structure: RigidResidualStructure, data: RigidResidualData, t, q, qd, qdd) -> _Kinematics:
+    """Jets (value, rate, acceleration) of the actual motion and partial velocities dr/dq_i.
+
+    Partial velocities are geometric: a point p downstream of a rotational joint of world axis a through the
+    point o moves by dp/dtheta = a x (p - o); translations move every point by their unit vector.
+    """
+    xp = jets.namespace(t, q, qd, qdd)
+    index = structure.layout_indices
+    blade_count = structure.blade_count
+    lag_indices = np.array(structure.lag_indices)
+    omega = data.rotational_speed
+    q_jet = xp.stack([q, qd, qdd])  # (3, B, n)
+    motion = wing_tip_motion(data.mast_height, data.pylon_centre_of_mass_forward, q_jet, index)
+    wing_rotation, hub, pylon_centre = motion.wing_rotation, motion.hub, motion.pylon_centre
+    blade_phase = 2.0 * np.pi * np.arange(blade_count) / blade_count
+    psi = q_jet[..., index.rotor_azimuth]
+    azimuth = xp.stack([omega * t + psi[0], omega + psi[1], psi[2]])[..., None] + np.stack(
+        [blade_phase, np.zeros_like(blade_phase), np.zeros_like(blade_phase)]
+    )[:, None, :]  # (3, B, Nb)
+    rotating = hub_rotating(wing_rotation[:, :, None], azimuth)  # (3, B, Nb, 3, 3)
+    flap = xp.einsum("obi,mi->obm", q_jet, data.flap_map)
+    flap = jets.replaced(flap, 0, flap[0] + data.precone)
+    flapped = jets.matmul(rotating, jets.rotation(1, -flap))
+    blade_frame = jets.matmul(flapped, jets.rotation(2, q_jet[..., lag_indices]))
+    axis = blade_frame[..., :, 0]  # (3, B, Nb, 3)
+    hinge = hub[:, :, None, :] + data.hinge_offset * rotating[..., :, 0]
+    pitch_flap = xp.einsum("obi,mi->obm", q_jet, data.pitch_flap_map)
+
+    tip_axes = motion.tip_axes  # world rotation axis of each wing-tip rotation DOF (B, n, 3)
+    shaft = rotating[0, :, 0, :, 2]  # z_H (B, 3)
+    pylon_partial = motion.partials(pylon_centre[0])  # (B, n, 3)
+    hinge_partial = motion.partials(hinge[0])  # (B, n, Nb, 3)
+    hinge_partial = jets.replaced(hinge_partial, (slice(None), index.rotor_azimuth),
+                                  jets.cross(shaft[:, None, :], hinge[0] - hub[0][:, None, :]))
+    # blade axis direction: rotations of every upstream joint
+    flap_axis = -rotating[0][..., :, 1]  # (B, Nb, 3)
+    lag_axis = flapped[0][..., :, 2]
+    joint_axes = tip_axes[:, :, None, :] + np.zeros((1, 1, blade_count, 1))
+    joint_axes = jets.replaced(joint_axes, (slice(None), index.rotor_azimuth), shaft[:, None, :])
+    joint_axes = joint_axes + data.flap_map.T[None, :, :, None] * flap_axis[:, None]
+    joint_axes = jets.replaced(joint_axes, (slice(None), lag_indices, np.arange(blade_count)), lag_axis)
+    axis_partial = jets.cross(joint_axes, axis[0][:, None])  # (B, n, Nb, 3)
+    hub_angular_partial = jets.replaced(tip_axes, (slice(None), index.rotor_azimuth), shaft)
+    return _Kinematics(
+        wing_rotation=wing_rotation,
+        pylon_centre=pylon_centre,
+        hub=hub,
+        hub_rotation=rotating[:, :, 0],
+        hinge=hinge,
+        blade_frame=blade_frame,
+        axis=axis,
+        pitch_flap=pitch_flap,
+        pylon_partial=pylon_partial,
+        hinge_partial=hinge_partial,
+        axis_partial=axis_partial,
+        wing_angular_partial=tip_axes,
+        hub_angular_partial=hub_angular_partial,
+    )
+
+
+def _inertial_forces(data: RigidResidualData, kin: _Kinematics):
+    """Blades: Q_i = dr_e/dq_i . (M a_e + S b'') + db/dq_i . (S a_e + I b''); pylon and hub rigid bodies."""
+    xp = jets.namespace(kin.hinge)
+    hinge_acc = kin.hinge[2]  # (B, Nb, 3)
+    axis_acc = kin.axis[2]
+    force_hinge = data.blade_mass * hinge_acc + data.blade_first_moment * axis_acc
+    force_axis = data.blade_first_moment * hinge_acc + data.blade_second_moment * axis_acc
+    q_blades = xp.einsum("bimk,bmk->bi", kin.hinge_partial, force_hinge) + xp.einsum(
+        "bimk,bmk->bi", kin.axis_partial, force_axis
+    )
+    q_pylon = data.pylon_mass * xp.einsum("bik,bk->bi", kin.pylon_partial, kin.pylon_centre[2])
+    q_pylon += rigid_body_rotation_forces(kin.wing_rotation, kin.wing_angular_partial, data.pylon_inertia)
+    q_hub = rigid_body_rotation_forces(kin.hub_rotation, kin.hub_angular_partial, data.hub_inertia)
+    return q_blades + q_pylon + q_hub
+
+
+def _aerodynamic_forces(data: RigidResidualData, kin: _Kinematics):
+    """Generalised airloads (B, n) and the resultant blade airload (B, 3) in inertial components."""
+    xp = jets.namespace(kin.hinge)
+    s = data.station_span  # (K,)
+    frame = kin.blade_frame  # (3, B, Nb, 3, 3)
+    hinge = kin.hinge  # (3, B, Nb, 3)
+    axis = kin.axis
+    point_velocity = hinge[1][..., None, :] + s[:, None] * axis[1][..., None, :]  # (B, Nb, K, 3)
+    point_acceleration = hinge[2][..., None, :] + s[:, None] * axis[2][..., None, :]
+    shaft = kin.hub_rotation[0, :, :, 2]  # z_H in inertial components (B, 3)
+    free_stream = data.flight_speed * np.array([1.0, 0.0, 0.0])
+    air = free_stream - data.induced_velocity * shaft[:, None, None, :]
+    relative = air - point_velocity  # air velocity relative to the section, inertial comps
+    frame_t = xp.swapaxes(frame[0], -1, -2)  # inertial -> blade
+    relative_blade = xp.einsum("bmij,bmkj->bmki", frame_t, relative)
+    acceleration_blade = xp.einsum("bmij,bmkj->bmki", frame_t, point_acceleration)
+    omega_blade, _ = jets.angular_velocity(frame)  # inertial comps (B, Nb, 3)
+    omega_blade_b = xp.einsum("bmij,bmj->bmi", frame_t, omega_blade)
+    pitch = data.collective + data.station_twist + kin.pitch_flap[0][..., None]  # (B, Nb, K)
+    pitch_rate = omega_blade_b[..., 0][..., None] + kin.pitch_flap[1][..., None]
+    cos_p, sin_p = xp.cos(pitch), xp.sin(pitch)
+    w_y = cos_p * relative_blade[..., 1] + sin_p * relative_blade[..., 2]
+    w_z = -sin_p * relative_blade[..., 1] + cos_p * relative_blade[..., 2]
+    a_z = -sin_p * acceleration_blade[..., 1] + cos_p * acceleration_blade[..., 2]
+    f_y, f_z = data.aerodynamics.airloads(w_y, w_z, a_z, pitch_rate)
+    force_blade = xp.stack([xp.zeros_like(f_y), cos_p * f_y - sin_p * f_z, sin_p * f_y + cos_p * f_z], axis=-1)
+    force = xp.einsum("bmij,bmkj->bmki", frame[0], force_blade) * data.station_weight[:, None]  # (B,Nb,K,3)
+    # partial velocities of the stations: dr/dq_i = dr_e/dq_i + s db/dq_i
+    total_hinge = force.sum(axis=2)  # (B, Nb, 3)
+    total_axis = xp.einsum("bmkj,k->bmj", force, s)
+    generalized = xp.einsum("bimk,bmk->bi", kin.hinge_partial, total_hinge) + xp.einsum(
+        "bimk,bmk->bi", kin.axis_partial, total_axis
+    )
+    return generalized, total_hinge.sum(axis=1)

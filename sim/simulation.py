@@ -197,28 +197,21 @@ class SimulationResult:
 
 @dataclass(frozen=True)
 class JacobianReuse:
-    """Work of the per-azimuth Jacobian cache: finite-difference Jacobians computed (each one batched residual call
-    of 5n + 1 states, counted here and not in the solver's counters) and requests answered from the cache."""
+    """Work of the model's Jacobians: computed (each costs ``residual_evaluations_per_jacobian`` residual rows of the
+    model: 1 for exact Jacobians, 5n + 1 for finite differences; counted here and not in the solver's counters) and
+    requests answered from the per-azimuth cache."""
 
     computed: int
     reused: int
     residual_evaluations: int
 
 
-class _ResidualOnly:
-    """The residual of a system without its ``jacobians`` (so the solvers' finite differences apply to it)."""
-
-    def __init__(self, system):
-        self.dimension = system.dimension
-        self.residual = system.residual
-
-
 class _ScheduledSystem:
     """The model's residual with the run's schedule: operating point, parameter changes and forcing at time t.
 
     With a constant schedule the equations are periodic in the azimuth, so the iteration matrix of an implicit step
-    changes with the azimuth but repeats every revolution: ``jacobians`` keeps the finite-difference Jacobians of the
-    residual per azimuth step and answers a later request at the same azimuth from the cache while the state is
+    changes with the azimuth but repeats every revolution: ``jacobians`` keeps the model's Jacobians (exact or finite
+    differences, ``ProprotorModel.jacobians``) per azimuth step and answers a later request at the same azimuth from the cache while the state is
     within ``JACOBIAN_REUSE_DISTANCE`` of the cached one (translations in units of R, angles in rad, rates per
     Omega); a second request within the same step (the solver found the matrix too poor) always computes a fresh one.
     The residual itself, and hence the solution, is not affected: only the Newton iteration matrix is.
@@ -244,15 +237,19 @@ class _ScheduledSystem:
         self.computed = 0
         self.reused = 0
         self._last_request = None
-        if periodic_steps is not None:
-            self.jacobians = self.jacobians_cached
 
     def reuse_counters(self) -> JacobianReuse:
-        return JacobianReuse(self.computed, self.reused, self.computed * (5 * self.dimension + 1))
+        return JacobianReuse(self.computed, self.reused, self.computed * self.model.residual_evaluations_per_jacobian)
 
-    def jacobians_cached(self, time, displacement, velocity, acceleration):
-        from sim.time_integration import WorkTally, finite_difference_jacobians
+    def jacobians(self, time, displacement, velocity, acceleration):
+        """The model's Jacobians at ``time`` (the forcing does not depend on the state), from the per-azimuth cache
+        when the schedule is periodic (class docstring)."""
+        from sim.time_integration import Jacobians
 
+        if self._periodic_steps is None:
+            self.computed += 1
+            return self.model_at(float(time)).jacobians(float(time), np.asarray(displacement),
+                                                        np.asarray(velocity), np.asarray(acceleration))
         phase = int(round(float(time) / self._step)) % self._periodic_steps
         entry = self._cache.get(phase)
         repeated = self._last_request == float(time)
@@ -264,8 +261,9 @@ class _ScheduledSystem:
             if distance < self.JACOBIAN_REUSE_DISTANCE:
                 self.reused += 1
                 return matrices.stiffness, matrices.damping, matrices.mass
-        matrices = finite_difference_jacobians(_ResidualOnly(self), float(time), np.asarray(displacement),
-                                               np.asarray(velocity), np.asarray(acceleration), WorkTally())
+        stiffness, damping, mass = self.model_at(float(time)).jacobians(
+            float(time), np.asarray(displacement), np.asarray(velocity), np.asarray(acceleration))
+        matrices = Jacobians(stiffness=stiffness, damping=damping, mass=mass)
         self.computed += 1
         self._cache[phase] = (np.array(displacement, copy=True), np.array(velocity, copy=True), matrices)
         return matrices.stiffness, matrices.damping, matrices.mass

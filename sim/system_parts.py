@@ -79,12 +79,13 @@ def rigid_body_rotation_forces(rotation_jet: np.ndarray, angular_partial: np.nda
 
     ``rotation_jet`` (3, B, 3, 3), ``angular_partial`` (B, n, 3), ``body_inertia`` (3, 3) in body axes.
     """
+    xp = jets.namespace(rotation_jet, angular_partial)
     omega, alpha = jets.angular_velocity(rotation_jet)  # (B, 3)
     c0 = rotation_jet[0]
-    inertia_world = c0 @ body_inertia @ np.swapaxes(c0, -1, -2)
-    i_omega = np.einsum("bij,bj->bi", inertia_world, omega)
-    moment = np.einsum("bij,bj->bi", inertia_world, alpha) + jets.cross(omega, i_omega)
-    return np.einsum("bik,bk->bi", angular_partial, moment)
+    inertia_world = c0 @ body_inertia @ xp.swapaxes(c0, -1, -2)
+    i_omega = xp.einsum("bij,bj->bi", inertia_world, omega)
+    moment = xp.einsum("bij,bj->bi", inertia_world, alpha) + jets.cross(omega, i_omega)
+    return xp.einsum("bik,bk->bi", angular_partial, moment)
 
 
 def section_aerodynamics(parameters: SystemParameters) -> SectionAerodynamics:
@@ -159,18 +160,21 @@ class WingTipMotion:
 
     def partials(self, point: np.ndarray) -> np.ndarray:
         """dr/dq_i (B, n, ..., 3) of points (B, ..., 3) rigidly attached to the wing tip (tip DOFs only)."""
+        xp = jets.namespace(point, self.tip_axes)
         batch, n = self.tip_axes.shape[:2]
         extra = point.ndim - 2
-        lever = point - np.expand_dims(self.tip[0], tuple(range(1, 1 + extra)))
-        axes = np.expand_dims(self.tip_axes, tuple(range(2, 2 + extra)))  # (B, n, ..., 3)
+        lever = point - xp.expand_dims(self.tip[0], tuple(range(1, 1 + extra)))
+        axes = xp.expand_dims(self.tip_axes, tuple(range(2, 2 + extra)))  # (B, n, ..., 3)
         moving = jets.cross(axes, lever[:, None])
-        translation = np.zeros((n, 3))
+        translation = np.zeros((n, 3))  # constant: the unit vectors of the three tip translations
         translation[0:3, 0:3] = np.eye(3)
         return moving + np.expand_dims(translation, (0,) + tuple(range(2, 2 + extra)))
 
 
-def wing_tip_motion(parameters: SystemParameters, q_jet: np.ndarray, index: LayoutIndices) -> WingTipMotion:
-    """Wing-tip, hub and pylon kinematics from the coordinate jets ``q_jet`` (3, B, n).
+def wing_tip_motion(mast_height, centre_of_mass_forward_of_elastic_axis, q_jet: np.ndarray,
+                    index: LayoutIndices) -> WingTipMotion:
+    """Wing-tip, hub and pylon kinematics from the coordinate jets ``q_jet`` (3, B, n); the hub lies ``mast_height``
+    [m] and the pylon's centre of mass ``centre_of_mass_forward_of_elastic_axis`` [m] ahead of the wing elastic axis.
 
     Partial velocities are geometric: a point p downstream of a rotational joint of world axis a through the point o
     moves by dp/dtheta = a x (p - o); translations move every point by their unit vector.
@@ -178,16 +182,15 @@ def wing_tip_motion(parameters: SystemParameters, q_jet: np.ndarray, index: Layo
     batch, n = q_jet.shape[1:]
     wing_rotation = wing_tip_rotation(q_jet[..., index.alpha_h], q_jet[..., index.phi_h], q_jet[..., index.zeta_h])
     tip = q_jet[..., 0:3]
-    hub = tip + jets.apply_to_constant(wing_rotation, [-parameters.pylon.mast_height, 0.0, 0.0])
-    pylon_centre = tip + jets.apply_to_constant(
-        wing_rotation, [-parameters.pylon.centre_of_mass_forward_of_elastic_axis, 0.0, 0.0]
-    )
+    xp = jets.namespace(q_jet, mast_height)
+    hub = tip - mast_height * wing_rotation[..., :, 0]
+    pylon_centre = tip - centre_of_mass_forward_of_elastic_axis * wing_rotation[..., :, 0]
     c_yaw = jets.rotation(2, q_jet[..., index.zeta_h])[0]
     c_yaw_pitch = c_yaw @ jets.rotation(1, -q_jet[..., index.alpha_h])[0]
-    tip_axes = np.zeros((batch, n, 3))
-    tip_axes[:, index.zeta_h] = [0.0, 0.0, 1.0]
-    tip_axes[:, index.alpha_h] = -c_yaw[..., :, 1]
-    tip_axes[:, index.phi_h] = -c_yaw_pitch[..., :, 0]
+    tip_axes = xp.zeros((batch, n, 3))
+    tip_axes = jets.replaced(tip_axes, (slice(None), index.zeta_h), xp.array([0.0, 0.0, 1.0]))
+    tip_axes = jets.replaced(tip_axes, (slice(None), index.alpha_h), -c_yaw[..., :, 1])
+    tip_axes = jets.replaced(tip_axes, (slice(None), index.phi_h), -c_yaw_pitch[..., :, 0])
     return WingTipMotion(wing_rotation, tip, hub, pylon_centre, tip_axes)
 
 

@@ -37,10 +37,8 @@ import numpy as np
 import scipy.linalg
 
 from sim.errors import SimulationError, interruption_name
+from sim.finite_differences import acceleration_perturbation, difference_jacobians
 
-#: Relative size of the finite-difference perturbation of displacement and velocity, ε^(1/3) of float64 (the step
-#: that balances truncation O(h²) and rounding O(ε/h) of a central difference: Jacobian error ≈ ε^(2/3) ≈ 4e-11).
-DIFFERENCE_STEP_RELATIVE = np.finfo(float).eps ** (1.0 / 3.0)
 
 
 @runtime_checkable
@@ -311,27 +309,11 @@ def call_residual(
     return np.asarray(system.residual(time, displacement, velocity, acceleration), dtype=float)
 
 
-def acceleration_perturbation(acceleration_scale: float) -> float:
-    """Perturbation of q̈ for a finite-difference mass matrix: the power of two at or above max(1, scale).
-
-    Because R is linear in q̈, the difference quotient has no truncation error, and its rounding error is
-    ε · |R| / Δa ≈ ε · |M q̈| / Δa: a perturbation at least as large as the acceleration (in SI units, with 1 as the
-    floor) makes the mass matrix exact to a few ε relative. A power of two makes Δa and the division exact.
-    """
-    return 2.0 ** math.ceil(math.log2(max(1.0, acceleration_scale)))
-
-
 def stacked(vector: np.ndarray, count: int) -> np.ndarray:
     """``count`` copies of ``vector`` as the rows of a new (count, n) array."""
     rows = np.empty((count, vector.shape[0]))
     rows[...] = vector
     return rows
-
-
-def _central_difference_points(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """x_j ± ε^(1/3) · max(|x_j|, 1): the perturbed values (their difference is the exact divisor)."""
-    steps = DIFFERENCE_STEP_RELATIVE * np.maximum(np.abs(values), 1.0)
-    return values + steps, values - steps
 
 
 @dataclass(frozen=True)
@@ -351,35 +333,19 @@ def finite_difference_jacobians(
     acceleration: np.ndarray,
     tally: WorkTally,
 ) -> Jacobians:
-    """K, C, M of R by finite differences in ONE batched residual call of 5n + 1 states.
+    """K, C, M of R at one state by the package's one finite-difference rule (``sim.finite_differences``: central
+    differences with h_j = 1e-6 max(|x_j|, 1) for K and C, relative error ~ 2e-10, which keeps the modified Newton
+    iteration on a linear system at two iterations per step even when the first increment is 10^8 times the
+    tolerance; M one-sided, exact up to rounding because R is linear in qddot), in ONE batched residual call of
+    5n + 1 states."""
 
-    Rows of the batch: the base state; q ± h_q,j e_j; q̇ ± h_v,j e_j; q̈ + Δa e_j (j = 1..n). K and C are central
-    differences, column j of K = (R(q + h_q,j e_j) − R(q − h_q,j e_j)) / (2 h_q,j), with h_q,j = ε^(1/3)
-    max(|q_j|, 1) and h_v,j = ε^(1/3) max(|q̇_j|, 1) (SI units, so 1 m or 1 rad is the floor): relative error
-    ≈ ε^(2/3) ≈ 4·10⁻¹¹, which keeps the modified Newton iteration on a linear system at two iterations per step
-    even when the first increment is 10⁸ times the tolerance. M is a one-sided difference with the large
-    perturbation Δa of :func:`acceleration_perturbation`, exact up to rounding because R is linear in q̈.
-    """
-    n = displacement.shape[0]
-    plus_q, minus_q = _central_difference_points(displacement)
-    plus_v, minus_v = _central_difference_points(velocity)
-    step_a = acceleration_perturbation(float(np.max(np.abs(acceleration), initial=0.0)))
-    batch = 5 * n + 1
-    q = stacked(displacement, batch)
-    v = stacked(velocity, batch)
-    a = stacked(acceleration, batch)
-    diagonal = np.arange(n)
-    q[1 + diagonal, diagonal] = plus_q
-    q[1 + n + diagonal, diagonal] = minus_q
-    v[1 + 2 * n + diagonal, diagonal] = plus_v
-    v[1 + 3 * n + diagonal, diagonal] = minus_v
-    a[1 + 4 * n + diagonal, diagonal] += step_a
-    values = call_residual(system, time, q, v, a, tally)
+    def residual(t, q, v, a):
+        return call_residual(system, t, q, v, a, tally)
+
+    stiffness, damping, mass, _ = difference_jacobians(residual, np.array([float(time)]), displacement, velocity,
+                                                       acceleration)
     tally.jacobian_evaluations += 1
-    stiffness = ((values[1 : 1 + n] - values[1 + n : 1 + 2 * n]) / (plus_q - minus_q)[:, None]).T
-    damping = ((values[1 + 2 * n : 1 + 3 * n] - values[1 + 3 * n : 1 + 4 * n]) / (plus_v - minus_v)[:, None]).T
-    mass = ((values[1 + 4 * n :] - values[0]) / step_a).T
-    return Jacobians(stiffness=stiffness, damping=damping, mass=mass)
+    return Jacobians(stiffness=stiffness[0], damping=damping[0], mass=mass[0])
 
 
 def evaluate_jacobians(

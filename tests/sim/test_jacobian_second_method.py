@@ -1,6 +1,7 @@
-"""The numerical linearisation (``sim.linearization.jacobians``: M = dR/dqddot by unit one-sided differences, C and
-K by central differences with steps 1e-6 x coordinate scale) against second, independent methods, for both blade
-models at the lambda = 0.8 windmill trim and in vacuum:
+"""The linearisation's Jacobians (``sim.linearization.jacobians``: the rigid-blade model's exact ones, automatic
+differentiation of the compiled residual; the elastic-blade model's by the one finite-difference rule,
+``sim.finite_differences``: M one-sided, C and K central with steps 1e-6 x coordinate scale) against second,
+independent methods, for both blade models at the lambda = 0.8 windmill trim and in vacuum:
 
 - M against the Hessian of the kinetic energy with respect to qdot (Lagrange: R = d/dt dT/dqdot - dT/dq + ..., so
   dR/dqddot = d2T/dqdot2; Meirovitch, Methods of Analytical Dynamics, 1970, Lagrange's equations), T from ``mechanical_energy``;
@@ -21,7 +22,8 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.linearization import RELATIVE_STEP, jacobians, model_scales
+from sim.finite_differences import DIFFERENCE_STEP_RELATIVE
+from sim.linearization import jacobians, model_scales
 from sim.models import build_model
 from sim.trim import trim_windmill
 
@@ -119,8 +121,8 @@ def test_mass_matrix_is_the_hessian_of_the_kinetic_energy(parameters, trims, nam
 
 @pytest.mark.parametrize("name", MODELS)
 def test_mass_matrix_is_exact_because_the_residual_is_linear_in_the_acceleration(parameters, trims, name):
-    """The linearisation takes M from one-sided unit differences in qddot because R is linear in qddot (inertia,
-    apparent mass). Checked with air at the windmill trim: central differences with the steps 1 and 1/4 (x Omega^2 x
+    """M = dR/dqddot (exact for the rigid model, a one-sided difference for the elastic one, correct because R is
+    linear in qddot: inertia, apparent mass). Checked with air at the windmill trim: central differences with the steps 1 and 1/4 (x Omega^2 x
     coordinate scale) give the same matrix as ``jacobians`` to round-off (row-scaled 1e-9; a quadratic qddot term
     would show as a difference between the step sizes)."""
     trim = trims[name]
@@ -156,9 +158,9 @@ def test_stiffness_and_damping_against_richardson_extrapolation(parameters, trim
       the difference between the extrapolations from (h, h/2) and (h/2, h/4): below 1e-8 (measured <= 3e-11);
     - in vacuum R is quadratic in qdot (Lagrange's equations of a kinetic energy quadratic in qdot; Meirovitch),
       so a central difference in qdot is exact at any step: D(h) = D(h/4) to round-off (relative 1e-9);
-    - ``jacobians`` (step s = 1e-6 x scale): its truncation error is (s / (h/4))^2 = 1.6e-5 times that of D(h/4)
-      (~8e-8, so ~1e-12); its round-off is the floor with the step 1e-6; bound 1e-7 relative against the
-      extrapolation from (h/2, h/4) (measured <= 6.3e-9)."""
+    - ``jacobians``: exact (rigid) or central differences with steps s = 1e-6 x scale (elastic): truncation error
+      (s / (h/4))^2 = 1.6e-5 times that of D(h/4) (~8e-8, so ~1e-12); its round-off is the floor with the step
+      1e-6; bound 1e-7 relative against the extrapolation from (h/2, h/4) (measured <= 6.3e-9)."""
     trim = trims[name]
     model = _vacuum(parameters, trim) if vacuum else trim.model
     scales = model_scales(model)
@@ -166,7 +168,7 @@ def test_stiffness_and_damping_against_richardson_extrapolation(parameters, trim
     fraction = 1e-3
     for time in _times(model):
         _, damping, stiffness, _ = jacobians(model, np.array([time]), trim.displacement)
-        package_floor = _round_off(model, time, trim.displacement, RELATIVE_STEP)
+        package_floor = _round_off(model, time, trim.displacement, DIFFERENCE_STEP_RELATIVE)
         floor = _round_off(model, time, trim.displacement, fraction / 4.0)
         for which, package, base in (("displacement", stiffness[0], fraction * scales),
                                      ("velocity", damping[0], fraction * scales * omega)):
