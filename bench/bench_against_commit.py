@@ -54,7 +54,7 @@ out["point"] = statistics.median(times)
 start = time.perf_counter()
 sweep = floquet_sweep(model, parse_inflow_range("0.05:1.6:0.01"))
 out["sweep"] = time.perf_counter() - start
-out["critical"] = {label: value for label, value in sweep.critical_inflow_ratios().items() if value is not None}
+out["critical"] = {entry.label: entry.inflow_ratio for entry in sweep.critical if entry.inflow_ratio is not None}
 revolutions = 3.0 if name == "rigid" else 1.0
 settings = SimulationSettings(revolutions, 64)
 start = time.perf_counter()

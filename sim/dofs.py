@@ -9,7 +9,10 @@ Order (both blade models):
    azimuth of blade m is psi_m = Omega t + psi_s + 2 pi (m - 1) / N_b;
 3. the hub flap coordinates: ``teeter`` beta_T and ``coning`` beta_0 for a teetering hub (blade m flaps by
    beta_0 + (-1)^m beta_T, paper eq 2), or ``flap_m`` per blade for a hingeless hub;
-4. per blade, its structural coordinates: rigid model ``lag_m`` [rad]; elastic model: blade modes.
+4. per blade, its structural coordinates: rigid model ``lag_m`` [rad]; elastic model: blade modes;
+5. with the wing in N finite elements instead of condensed to its tip (``sim.wing_finite_elements``): the six
+   coordinates of each internal wing node k = 1 ... N - 1 from root to tip, ordered and signed like the tip's:
+   ``wing<k>_x`` ... ``wing<k>_zeta``.
 
 Names generated here are used for plots, recordings and mode labelling.
 """
@@ -30,6 +33,7 @@ class DofKind(Enum):
     BLADE_FLAP = "blade_flap"
     BLADE_LAG = "blade_lag"
     BLADE_MODE = "blade_mode"
+    WING_NODE = "wing_node"
 
 
 @dataclass(frozen=True)
@@ -79,6 +83,20 @@ class DofLayout:
     @property
     def wing(self) -> slice:
         return slice(0, 6)
+
+
+def with_wing_nodes(layout: DofLayout, element_count: int | None) -> DofLayout:
+    """``layout`` with the internal nodes of a wing in ``element_count`` elements appended (module docstring); the
+    layout itself for None (the wing condensed to its tip)."""
+    if element_count is None:
+        return layout
+    nodes = []
+    for node in range(1, element_count):
+        for tip in WING_TIP_DOFS:
+            base = tip.name[:-2]  # x_h -> x
+            nodes.append(Dof(f"wing{node}_{base}", tip.symbol.replace("_h", f"_{{w{node}}}"), tip.unit,
+                             DofKind.WING_NODE))
+    return DofLayout(layout.dofs + tuple(nodes))
 
 
 def rigid_blade_layout(blade_count: int, teetering: bool) -> DofLayout:

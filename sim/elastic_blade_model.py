@@ -98,7 +98,7 @@ from sim.blade_fe_sampling import (
 from sim.blade_modal_basis import BladeModalBasis
 from sim.blade_strain_energy import bending_torsion_coupling, tension_centre_energy
 from sim.caveats import Caveat
-from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout
+from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout, with_wing_nodes
 from sim.errors import WhirlflutterError
 from sim.finite_differences import difference_jacobians
 from sim.frames import hub_rotating
@@ -125,6 +125,7 @@ from sim.system_parts import (
     wing_parts,
     wing_tip_motion,
 )
+from sim.wing_finite_elements import WingElementTerms
 
 DEFAULT_MODE_COUNT = 5  # paper IV: five modes, three mainly flap-lag and two mainly torsion
 DEFAULT_TORSION_MODE_COUNT = 2
@@ -168,7 +169,7 @@ class _SharedData:
     """Everything that does not depend on the operating point or on the blade modes."""
 
     def __init__(self, parameters: SystemParameters, layout: DofLayout, mode_count: int, torsion_mode_count: int,
-                 element_count: int):
+                 element_count: int, wing_element_count: int | None):
         rotor = parameters.rotor
         if not 0 <= torsion_mode_count <= mode_count or mode_count < 1:
             raise WhirlflutterError(f"blade modes: {mode_count} in all with {torsion_mode_count} torsion modes is not "
@@ -229,6 +230,8 @@ class _SharedData:
         teeter = teeter_spring(rotor, self.blade_second_moment)
         self.teeter_stiffness, self.teeter_damping = teeter.stiffness, teeter.damping
         self.wing = wing_parts(parameters, nb * self.blade_mass, nb * self.blade_second_moment + rotor.hub_polar_inertia)
+        self.wing_elements = (None if wing_element_count is None else
+                              WingElementTerms.build(parameters, self.wing.lumped_mass, n, wing_element_count))
         self.aerodynamics = section_aerodynamics(parameters)
         self._parameters = parameters
 
@@ -247,6 +250,7 @@ class ElasticBladeModel:
                  mode_count: int = DEFAULT_MODE_COUNT, torsion_mode_count: int = DEFAULT_TORSION_MODE_COUNT,
                  element_count: int = DEFAULT_ELEMENT_COUNT,
                  blade_damping_ratio: float | None = None, modes_about_trim_deflection: bool = True,
+                 wing_element_count: int | None = None,
                  _shared: _SharedData | None = None, _basis: BladeModalBasis | None = None):
         rotor = parameters.rotor
         self.modes_about_trim_deflection = modes_about_trim_deflection
@@ -265,25 +269,29 @@ class ElasticBladeModel:
         if blade_damping_ratio is None:
             blade_damping_ratio = parameters.blade.structural_damping_ratio
         self.blade_damping_ratio = blade_damping_ratio
-        self.layout: DofLayout = elastic_blade_layout(rotor.blade_count, mode_count)
+        self.wing_element_count = wing_element_count
+        self.layout: DofLayout = with_wing_nodes(elastic_blade_layout(rotor.blade_count, mode_count), wing_element_count)
         self.dimension = self.layout.count
         if _shared is None:
-            _shared = _SharedData(parameters, self.layout, mode_count, torsion_mode_count, element_count)
+            _shared = _SharedData(parameters, self.layout, mode_count, torsion_mode_count, element_count,
+                                  wing_element_count)
         self._shared = _shared
         self._basis = _basis if _basis is not None else _shared.basis_at(operating_point.collective)
         speed = parameters.flight_speed(operating_point.inflow_ratio)
         self.flight_speed = speed
         wing = _shared.wing
-        wing_aero_k, wing_aero_c = wing.wing.aerodynamic_matrices(
-            0.0 if vacuum else speed, parameters.air_density,
-            float(_shared.aerodynamics.compressibility_factor(np.array(speed))),
-        )
+        aerodynamic_state = (0.0 if vacuum else speed, parameters.air_density,
+                             float(_shared.aerodynamics.compressibility_factor(np.array(speed))))
+        wing_aero_k, wing_aero_c = wing.wing.aerodynamic_matrices(*aerodynamic_state)
         n = self.dimension
         stiffness, damping, mass = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
         load = np.zeros(n)
         stiffness[:6, :6] = wing.wing.stiffness + wing_aero_k
         damping[:6, :6] = wing.damping + wing_aero_c
         mass[:6, :6] = wing.wing.mass
+        if _shared.wing_elements is not None:
+            _shared.wing_elements.add_structure(mass, damping, stiffness)
+            _shared.wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
         teeter = _shared.teeter_index
         stiffness[teeter, teeter] = _shared.teeter_stiffness
         damping[teeter, teeter] = _shared.teeter_damping
@@ -316,7 +324,8 @@ class ElasticBladeModel:
         return (("vacuum", self.vacuum), ("mode_count", self.mode_count),
                 ("torsion_mode_count", self._shared.torsion_mode_count), ("element_count", self._shared.element_count),
                 ("blade_damping_ratio", self.blade_damping_ratio),
-                ("modes_about_trim_deflection", self.modes_about_trim_deflection))
+                ("modes_about_trim_deflection", self.modes_about_trim_deflection),
+                ("wing_element_count", self.wing_element_count))
 
     @property
     def analysed_parameters(self) -> SystemParameters:
@@ -381,7 +390,7 @@ class ElasticBladeModel:
         return ElasticBladeModel(self.parameters, operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
                                  blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
-                                 _shared=self._shared, _basis=basis)
+                                 wing_element_count=self.wing_element_count, _shared=self._shared, _basis=basis)
 
     def with_parameters(self, parameters: SystemParameters) -> "ElasticBladeModel":
         """The system with other parameters (a what-if change mid-run) in the same coordinates: the blade modes of
@@ -391,7 +400,7 @@ class ElasticBladeModel:
         deflection, and a blade damping ratio given to the constructor; without one the damping is the new
         ``blade.structural_damping_ratio``)."""
         shared = _SharedData(parameters, self.layout, self.mode_count, self._shared.torsion_mode_count,
-                             self._shared.element_count)
+                             self._shared.element_count, self.wing_element_count)
         basis = self._basis
         if not _same_blade_structure(parameters, self.parameters):
             basis = BladeModalBasis.build(parameters, basis.collective, self.mode_count, shared.torsion_mode_count,
@@ -399,7 +408,17 @@ class ElasticBladeModel:
         return ElasticBladeModel(parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
                                  blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
-                                 _shared=shared, _basis=basis)
+                                 wing_element_count=self.wing_element_count, _shared=shared, _basis=basis)
+
+    def with_wing_elements(self, wing_element_count: int | None) -> "ElasticBladeModel":
+        """The same system with the wing in ``wing_element_count`` finite elements (None: condensed), every other
+        constructor choice kept (fresh blade modes, as from the constructor)."""
+        return ElasticBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
+                                 torsion_mode_count=self._shared.torsion_mode_count,
+                                 element_count=self._shared.element_count,
+                                 blade_damping_ratio=self._blade_damping_ratio_argument,
+                                 modes_about_trim_deflection=self.modes_about_trim_deflection,
+                                 wing_element_count=wing_element_count)
 
     def blade_deflection(self, displacement: np.ndarray) -> np.ndarray:
         """FE DOF vector of the blade deflection Phi eta, averaged over the blades (equal in axial trim)."""
@@ -426,7 +445,7 @@ class ElasticBladeModel:
         mapped[shared.mode_indices] = (deflected.shapes.T @ deflected.beam.mass @ blade_deflections).T
         model = ElasticBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
                                   blade_damping_ratio=self._blade_damping_ratio_argument,
-                                  modes_about_trim_deflection=True,
+                                  modes_about_trim_deflection=True, wing_element_count=self.wing_element_count,
                                   _shared=shared, _basis=deflected)
         return model, mapped
 

@@ -35,5 +35,5 @@ def wing_tip_rotation(alpha_h: np.ndarray, phi_h: np.ndarray, zeta_h: np.ndarray
 
 def hub_rotating(wing_rotation: np.ndarray, azimuth: np.ndarray) -> np.ndarray:
     """Jet of the hub rotating frame of a blade at ``azimuth``: C_w C_HW Rz(psi)."""
-    hub = jets.namespace(wing_rotation).einsum("o...ij,jk->o...ik", wing_rotation, HUB_FROM_WING)
+    hub = jets.product(wing_rotation, HUB_FROM_WING)
     return jets.matmul(hub, jets.rotation(2, azimuth))

@@ -60,10 +60,46 @@ def sine_cosine(angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return sine, cosine
 
 
+def product(a, b):
+    """The matrix product a @ b over the last two axes. Compiled (JAX), as a broadcast product summed over the inner
+    axis: XLA fuses it with its neighbours into one loop, where a batched product of 3 x 3 blocks is a library call
+    each (``contract``)."""
+    if namespace(a, b) is np:
+        return a @ b
+    return (a[..., :, :, None] * b[..., None, :, :]).sum(axis=-2)
+
+
+def contract(subscripts: str, a, b):
+    """``numpy.einsum(subscripts, a, b)`` for two operands without ellipsis. Compiled (JAX), as a broadcast product
+    summed over the contracted indices: XLA fuses it into one loop with its neighbours, where ``einsum`` becomes a
+    dot_general library call on arrays of a few elements (the rigid-blade residual at batch 1 took 285 us per call
+    with einsum and matrix products, 156 with ``product`` alone)."""
+    xp = namespace(a, b)
+    if xp is np:
+        return np.einsum(subscripts, a, b)
+    inputs, output = subscripts.split("->")
+    first, second = inputs.split(",")
+    letters = sorted(set(first) | set(second))
+
+    def aligned(operand, indices):
+        order = sorted(range(len(indices)), key=lambda k: letters.index(indices[k]))
+        view = xp.transpose(operand, order)
+        present = [indices[k] for k in order]
+        shape = [view.shape[present.index(letter)] if letter in present else 1 for letter in letters]
+        return view.reshape(shape)
+
+    summed = aligned(a, first) * aligned(b, second)
+    reduced = tuple(k for k, letter in enumerate(letters) if letter not in output)
+    result = summed.sum(axis=reduced) if reduced else summed
+    remaining = [letter for letter in letters if letter in output]
+    return xp.transpose(result, [remaining.index(letter) for letter in output])
+
+
 def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Jet of the matrix product A(t) B(t) (also matrix-vector with b[..., None])."""
     xp = namespace(a, b)
-    return xp.stack([a[0] @ b[0], a[1] @ b[0] + a[0] @ b[1], a[2] @ b[0] + 2.0 * (a[1] @ b[1]) + a[0] @ b[2]])
+    return xp.stack([product(a[0], b[0]), product(a[1], b[0]) + product(a[0], b[1]),
+                     product(a[2], b[0]) + 2.0 * product(a[1], b[1]) + product(a[0], b[2])])
 
 
 def matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -101,8 +137,8 @@ def angular_velocity(rotation_jet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     xp = namespace(rotation_jet)
     c0, c1, c2 = rotation_jet
     c0t = xp.swapaxes(c0, -1, -2)
-    omega_matrix = c1 @ c0t
-    alpha_matrix = c2 @ c0t + c1 @ xp.swapaxes(c1, -1, -2)
+    omega_matrix = product(c1, c0t)
+    alpha_matrix = product(c2, c0t) + product(c1, xp.swapaxes(c1, -1, -2))
     return _axial(omega_matrix), _axial(alpha_matrix)
 
 

@@ -105,6 +105,10 @@ def label_groups(model) -> tuple[LabelGroup, ...]:
     weight = np.zeros((n, n))
     weight[azimuth, azimuth] = rotor_weight
     groups.append(LabelGroup("rotor_speed", LABEL_NAMES["rotor_speed"], weight))
+    if model.wing_element_count is not None:  # the wing modes of the wing in finite elements, internal nodes too
+        from sim.wing_finite_elements import uncondensed_label_groups
+
+        return uncondensed_label_groups(model, tuple(groups), model.wing_element_count)
     return tuple(groups)
 
 

@@ -34,6 +34,8 @@ class ProprotorModel(Protocol):
     blade_count: int
     teetering: bool
     flight_speed: float
+    wing_element_count: int | None
+    """The wing in that many finite elements, its internal nodes' coordinates last; None: condensed to its tip."""
 
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray: ...
 
@@ -56,6 +58,9 @@ class ProprotorModel(Protocol):
     def with_collective(self, collective: float) -> ProprotorModel: ...
 
     def with_parameters(self, parameters: SystemParameters) -> ProprotorModel: ...
+
+    def with_wing_elements(self, wing_element_count: int | None) -> ProprotorModel:
+        """The same system with the wing in ``wing_element_count`` finite elements (None: condensed)."""
 
     @property
     def trim_coordinates(self) -> tuple[int, ...]:
@@ -103,12 +108,19 @@ class ProprotorModel(Protocol):
 MODEL_NAMES = ("rigid", "elastic")
 
 
-def build_model(parameters: SystemParameters, name: str) -> ProprotorModel:
-    """A model of the system at a neutral initial operating point (lambda = 0, zero collective); the trim sets the real one."""
+def build_model(parameters: SystemParameters, name: str, *, wing_element_count: int | None = None) -> ProprotorModel:
+    """A model of the system at a neutral initial operating point (lambda = 0, zero collective); the trim sets the real
+    one. ``wing_element_count`` N: the wing in N finite elements (``sim.wing_finite_elements``), None: condensed to
+    its tip (paper III.B)."""
+    if wing_element_count is not None and (isinstance(wing_element_count, bool)
+                                           or not isinstance(wing_element_count, int) or wing_element_count < 1):
+        raise WhirlflutterError(f"the wing needs a whole number of elements >= 1, got {wing_element_count!r}")
     if name == "rigid":
-        return RigidBladeModel(parameters, OperatingPoint(inflow_ratio=0.0, collective=0.0))
+        return RigidBladeModel(parameters, OperatingPoint(inflow_ratio=0.0, collective=0.0),
+                               wing_element_count=wing_element_count)
     if name == "elastic":
         from sim.elastic_blade_model import ElasticBladeModel
 
-        return ElasticBladeModel(parameters, OperatingPoint(inflow_ratio=0.0, collective=0.0))
+        return ElasticBladeModel(parameters, OperatingPoint(inflow_ratio=0.0, collective=0.0),
+                                 wing_element_count=wing_element_count)
     raise WhirlflutterError(f"unknown model {name!r}; choose one of: {', '.join(MODEL_NAMES)}")

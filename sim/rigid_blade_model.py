@@ -30,7 +30,7 @@ import numpy as np
 from sim import jets
 from sim.aerodynamics import SectionAerodynamics
 from sim.caveats import Caveat, CaveatKind
-from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout
+from sim.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout, with_wing_nodes
 from sim.frames import hub_rotating
 from sim.parameters import HubType, SystemParameters
 from sim.system_parts import (
@@ -46,6 +46,7 @@ from sim.system_parts import (
     wing_tip_motion,
 )
 from sim.wing import CondensedWing
+from sim.wing_finite_elements import WingElementTerms
 
 
 @dataclass(frozen=True)
@@ -113,18 +114,22 @@ class RigidBladeModel:
     name = "rigid"
 
     def __init__(self, parameters: SystemParameters, operating_point: OperatingPoint, *, vacuum: bool = False,
-                 _shared=None):
-        """``vacuum=True`` removes all airloads (rotor and wing): in-vacuo frequencies, energy checks."""
+                 wing_element_count: int | None = None, _shared=None):
+        """``vacuum=True`` removes all airloads (rotor and wing): in-vacuo frequencies, energy checks.
+        ``wing_element_count`` N: the wing in N finite elements, its internal nodes' coordinates appended
+        (``sim.wing_finite_elements``); None: condensed to its tip (paper III.B)."""
         self.parameters = parameters
         self.operating_point = operating_point
         self.vacuum = vacuum
+        self.wing_element_count = wing_element_count
         rotor = parameters.rotor
         self.blade_count = rotor.blade_count
         self.teetering = rotor.hub is HubType.TEETERING
-        self.layout: DofLayout = rigid_blade_layout(rotor.blade_count, self.teetering)
+        self.layout: DofLayout = with_wing_nodes(rigid_blade_layout(rotor.blade_count, self.teetering),
+                                                 wing_element_count)
         self.dimension = self.layout.count
         if _shared is None:
-            _shared = _SharedData.build(parameters, self.layout)
+            _shared = _SharedData.build(parameters, self.layout, wing_element_count)
         self._shared = _shared
         speed = parameters.flight_speed(operating_point.inflow_ratio)
         self.flight_speed = speed
@@ -139,11 +144,9 @@ class RigidBladeModel:
         self.lag_frequency_per_rev = float(nu_lag)
         lag_stiffness = (nu_lag**2 - centrifugal) * props.blade_second_moment * omega**2
         lag_damping = 2.0 * parameters.rigid_blade.lag_damping_ratio * nu_lag * omega * props.blade_second_moment
-        wing_aero_k, wing_aero_c = _shared.wing.aerodynamic_matrices(
-            0.0 if vacuum else speed,
-            parameters.air_density,
-            float(_shared.aerodynamics.compressibility_factor(np.array(speed))),
-        )
+        aerodynamic_state = (0.0 if vacuum else speed, parameters.air_density,
+                             float(_shared.aerodynamics.compressibility_factor(np.array(speed))))
+        wing_aero_k, wing_aero_c = _shared.wing.aerodynamic_matrices(*aerodynamic_state)
         n = self.dimension
         stiffness = _shared.structural_stiffness.copy()
         damping = _shared.structural_damping.copy()
@@ -152,6 +155,8 @@ class RigidBladeModel:
             damping[i, i] += lag_damping
         stiffness[:6, :6] += wing_aero_k
         damping[:6, :6] += wing_aero_c
+        if _shared.wing_elements is not None:
+            _shared.wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
         self.linear_stiffness = stiffness
         self.linear_damping = damping
         assert stiffness.shape == (n, n)
@@ -193,7 +198,7 @@ class RigidBladeModel:
     @property
     def options(self) -> tuple:
         """The constructor's choices beyond the parameters (they change the analyses: part of a cache key)."""
-        return (("vacuum", self.vacuum),)
+        return (("vacuum", self.vacuum), ("wing_element_count", self.wing_element_count))
 
     @property
     def analysed_parameters(self) -> SystemParameters:
@@ -250,11 +255,18 @@ class RigidBladeModel:
 
     def with_operating_point(self, operating_point: OperatingPoint) -> "RigidBladeModel":
         """The same system at another operating point (shares the precomputed data)."""
-        return RigidBladeModel(self.parameters, operating_point, vacuum=self.vacuum, _shared=self._shared)
+        return RigidBladeModel(self.parameters, operating_point, vacuum=self.vacuum,
+                               wing_element_count=self.wing_element_count, _shared=self._shared)
 
     def with_parameters(self, parameters: SystemParameters) -> "RigidBladeModel":
         """The system with other parameters at the same operating point (a what-if change; same coordinates)."""
-        return RigidBladeModel(parameters, self.operating_point, vacuum=self.vacuum)
+        return RigidBladeModel(parameters, self.operating_point, vacuum=self.vacuum,
+                               wing_element_count=self.wing_element_count)
+
+    def with_wing_elements(self, wing_element_count: int | None) -> "RigidBladeModel":
+        """The same system with the wing in ``wing_element_count`` finite elements (None: condensed)."""
+        return RigidBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum,
+                               wing_element_count=wing_element_count)
 
     def with_collective(self, collective: float) -> "RigidBladeModel":
         return self.with_operating_point(replace(self.operating_point, collective=collective))
@@ -459,9 +471,10 @@ class _SharedData:
     aerodynamics: SectionAerodynamics
     wing_mode_frequencies: np.ndarray
     lumped_wing_mass: np.ndarray  # (6, 6) wing + pylon + rotor as a rigid lump at the hub (in-vacuo wing modes)
+    wing_elements: WingElementTerms | None  # the wing in finite elements, None: condensed
 
     @classmethod
-    def build(cls, parameters: SystemParameters, layout: DofLayout) -> "_SharedData":
+    def build(cls, parameters: SystemParameters, layout: DofLayout, wing_element_count: int | None) -> "_SharedData":
         props = RigidBladeProperties.from_parameters(parameters)
         rotor = parameters.rotor
         n = layout.count
@@ -496,6 +509,10 @@ class _SharedData:
         wing_mass = np.zeros((n, n))
         wing_mass[:6, :6] = wing.mass
         damping[:6, :6] += parts.damping
+        wing_elements = None
+        if wing_element_count is not None:
+            wing_elements = WingElementTerms.build(parameters, parts.lumped_mass, n, wing_element_count)
+            wing_elements.add_structure(wing_mass, damping, stiffness)
         aerodynamics = section_aerodynamics(parameters)
         lumped, wing_frequencies = parts.lumped_mass, parts.mode_frequencies
         indices = LayoutIndices.of(layout)
@@ -512,6 +529,7 @@ class _SharedData:
             aerodynamics,
             wing_frequencies,
             lumped,
+            wing_elements,
         )
 
 
@@ -597,13 +615,13 @@ def _kinematics(structure: RigidResidualStructure, data: RigidResidualData, t, q
         [blade_phase, np.zeros_like(blade_phase), np.zeros_like(blade_phase)]
     )[:, None, :]  # (3, B, Nb)
     rotating = hub_rotating(wing_rotation[:, :, None], azimuth)  # (3, B, Nb, 3, 3)
-    flap = xp.einsum("obi,mi->obm", q_jet, data.flap_map)
+    flap = jets.contract("obi,mi->obm", q_jet, data.flap_map)
     flap = jets.replaced(flap, 0, flap[0] + data.precone)
     flapped = jets.matmul(rotating, jets.rotation(1, -flap))
     blade_frame = jets.matmul(flapped, jets.rotation(2, q_jet[..., lag_indices]))
     axis = blade_frame[..., :, 0]  # (3, B, Nb, 3)
     hinge = hub[:, :, None, :] + data.hinge_offset * rotating[..., :, 0]
-    pitch_flap = xp.einsum("obi,mi->obm", q_jet, data.pitch_flap_map)
+    pitch_flap = jets.contract("obi,mi->obm", q_jet, data.pitch_flap_map)
 
     tip_axes = motion.tip_axes  # world rotation axis of each wing-tip rotation DOF (B, n, 3)
     shaft = rotating[0, :, 0, :, 2]  # z_H (B, 3)
@@ -639,15 +657,14 @@ def _kinematics(structure: RigidResidualStructure, data: RigidResidualData, t, q
 
 def _inertial_forces(data: RigidResidualData, kin: _Kinematics):
     """Blades: Q_i = dr_e/dq_i . (M a_e + S b'') + db/dq_i . (S a_e + I b''); pylon and hub rigid bodies."""
-    xp = jets.namespace(kin.hinge)
     hinge_acc = kin.hinge[2]  # (B, Nb, 3)
     axis_acc = kin.axis[2]
     force_hinge = data.blade_mass * hinge_acc + data.blade_first_moment * axis_acc
     force_axis = data.blade_first_moment * hinge_acc + data.blade_second_moment * axis_acc
-    q_blades = xp.einsum("bimk,bmk->bi", kin.hinge_partial, force_hinge) + xp.einsum(
+    q_blades = jets.contract("bimk,bmk->bi", kin.hinge_partial, force_hinge) + jets.contract(
         "bimk,bmk->bi", kin.axis_partial, force_axis
     )
-    q_pylon = data.pylon_mass * xp.einsum("bik,bk->bi", kin.pylon_partial, kin.pylon_centre[2])
+    q_pylon = data.pylon_mass * jets.contract("bik,bk->bi", kin.pylon_partial, kin.pylon_centre[2])
     q_pylon += rigid_body_rotation_forces(kin.wing_rotation, kin.wing_angular_partial, data.pylon_inertia)
     q_hub = rigid_body_rotation_forces(kin.hub_rotation, kin.hub_angular_partial, data.hub_inertia)
     return q_blades + q_pylon + q_hub
@@ -667,10 +684,10 @@ def _aerodynamic_forces(data: RigidResidualData, kin: _Kinematics):
     air = free_stream - data.induced_velocity * shaft[:, None, None, :]
     relative = air - point_velocity  # air velocity relative to the section, inertial comps
     frame_t = xp.swapaxes(frame[0], -1, -2)  # inertial -> blade
-    relative_blade = xp.einsum("bmij,bmkj->bmki", frame_t, relative)
-    acceleration_blade = xp.einsum("bmij,bmkj->bmki", frame_t, point_acceleration)
+    relative_blade = jets.contract("bmij,bmkj->bmki", frame_t, relative)
+    acceleration_blade = jets.contract("bmij,bmkj->bmki", frame_t, point_acceleration)
     omega_blade, _ = jets.angular_velocity(frame)  # inertial comps (B, Nb, 3)
-    omega_blade_b = xp.einsum("bmij,bmj->bmi", frame_t, omega_blade)
+    omega_blade_b = jets.contract("bmij,bmj->bmi", frame_t, omega_blade)
     pitch = data.collective + data.station_twist + kin.pitch_flap[0][..., None]  # (B, Nb, K)
     pitch_rate = omega_blade_b[..., 0][..., None] + kin.pitch_flap[1][..., None]
     cos_p, sin_p = xp.cos(pitch), xp.sin(pitch)
@@ -679,11 +696,11 @@ def _aerodynamic_forces(data: RigidResidualData, kin: _Kinematics):
     a_z = -sin_p * acceleration_blade[..., 1] + cos_p * acceleration_blade[..., 2]
     f_y, f_z = data.aerodynamics.airloads(w_y, w_z, a_z, pitch_rate)
     force_blade = xp.stack([xp.zeros_like(f_y), cos_p * f_y - sin_p * f_z, sin_p * f_y + cos_p * f_z], axis=-1)
-    force = xp.einsum("bmij,bmkj->bmki", frame[0], force_blade) * data.station_weight[:, None]  # (B,Nb,K,3)
+    force = jets.contract("bmij,bmkj->bmki", frame[0], force_blade) * data.station_weight[:, None]  # (B,Nb,K,3)
     # partial velocities of the stations: dr/dq_i = dr_e/dq_i + s db/dq_i
     total_hinge = force.sum(axis=2)  # (B, Nb, 3)
-    total_axis = xp.einsum("bmkj,k->bmj", force, s)
-    generalized = xp.einsum("bimk,bmk->bi", kin.hinge_partial, total_hinge) + xp.einsum(
+    total_axis = jets.contract("bmkj,k->bmj", force, s)
+    generalized = jets.contract("bimk,bmk->bi", kin.hinge_partial, total_hinge) + jets.contract(
         "bimk,bmk->bi", kin.axis_partial, total_axis
     )
     return generalized, total_hinge.sum(axis=1)

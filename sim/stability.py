@@ -28,7 +28,6 @@ from sim.linearization import DEFAULT_AZIMUTH_SAMPLES, linearize
 from sim.mode_labels import label_groups, participation
 from sim.mode_naming import NamedMode, NamedPoint, continue_names, name_first_point, with_ambiguity_caveat
 from sim.trim import TrimResult, trim_windmill
-from sim.wing_finite_elements import uncondense
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,19 +93,15 @@ def analyze_point(
     wing_element_count: int | None = None,
 ) -> PointAnalysis:
     """Trim, linearise and analyse ``model`` at ``inflow_ratio``, from a cold start (the result does not depend on
-    what was analysed before). ``wing_element_count`` N: the wing in N finite elements instead of condensed to its
-    tip (``sim.wing_finite_elements``; shapes and tracking coordinates then hold the 6 (N - 1) internal wing
-    coordinates after the model's); None, the default: condensed (paper III.B)."""
+    what was analysed before). ``wing_element_count`` N: the model with its wing in N finite elements instead of
+    condensed to its tip (``sim.wing_finite_elements``; shapes and tracking coordinates then hold the 6 (N - 1)
+    internal wing coordinates after the model's); None, the default: the model's own wing."""
+    if wing_element_count is not None and wing_element_count != model.wing_element_count:
+        model = model.with_wing_elements(wing_element_count)
     trim = trim_windmill(model, inflow_ratio)
     system = linearize(trim.model, trim.displacement, azimuth_samples=azimuth_samples)
     groups = label_groups(trim.model)
     tracking = trim.model.tracking_map()
-    if wing_element_count is not None:
-        system, groups = uncondense(trim.model, system, groups, wing_element_count)
-        internal = system.mass.shape[1] - trim.model.dimension
-        radius = trim.model.parameters.rotor.radius
-        tracking = np.block([[tracking, np.zeros((tracking.shape[0], internal))],
-                             [np.zeros((internal, tracking.shape[1])), np.eye(internal) / radius]])
     n = system.mass.shape[1]
     displacement_weight = sum(np.diag(g.weight) for g in groups)
     weights = np.concatenate([displacement_weight / np.max(displacement_weight), np.zeros(n)])

@@ -82,10 +82,10 @@ def rigid_body_rotation_forces(rotation_jet: np.ndarray, angular_partial: np.nda
     xp = jets.namespace(rotation_jet, angular_partial)
     omega, alpha = jets.angular_velocity(rotation_jet)  # (B, 3)
     c0 = rotation_jet[0]
-    inertia_world = c0 @ body_inertia @ xp.swapaxes(c0, -1, -2)
-    i_omega = xp.einsum("bij,bj->bi", inertia_world, omega)
-    moment = xp.einsum("bij,bj->bi", inertia_world, alpha) + jets.cross(omega, i_omega)
-    return xp.einsum("bik,bk->bi", angular_partial, moment)
+    inertia_world = jets.product(jets.product(c0, body_inertia), xp.swapaxes(c0, -1, -2))
+    i_omega = jets.contract("bij,bj->bi", inertia_world, omega)
+    moment = jets.contract("bij,bj->bi", inertia_world, alpha) + jets.cross(omega, i_omega)
+    return jets.contract("bik,bk->bi", angular_partial, moment)
 
 
 def section_aerodynamics(parameters: SystemParameters) -> SectionAerodynamics:

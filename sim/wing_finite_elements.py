@@ -42,28 +42,21 @@ body on the tip DOFs, K = the FE wing stiffness, and all 6N modes receive g / 2 
 is a property of the material, not of a mode). With N = 1 these are the condensed M and K, so C_s is the condensed
 one; as N grows, the low modes (those the condensed model has) keep the damping ratio g / 2 exactly.
 
-The augmented periodic system (``uncondense``). The wing enters the equations of motion linearly, and the rotor and
-pylon act on it only through the tip DOFs. So the linearised periodic system of a model (``sim.linearization``) on
-(q_model) becomes the one of the uncondensed wing on (q_model, q_internal) by removing the condensed wing terms from
-its tip block and adding the FE ones on (tip, internal):
+The wing in the residual (``WingElementTerms``). The wing enters the equations of motion linearly, and the rotor
+and pylon act on it only through the tip DOFs. So a model with ``wing_element_count`` N appends the internal nodes'
+coordinates to its own (``sim.dofs.with_wing_nodes``) and adds to its linear terms, on the wing DOFs (tip and
+internal), the FE matrices minus the condensed ones it has on its tip block:
 
-    M_aug = E M(psi) E^T + P^T (M_fe - E_t M_cond E_t^T) P   (same for C and K; M_cond, C_cond, K_cond: what the model
-                                                              put in its linear matrices: structure, modal damping,
-                                                              strip aerodynamics at its flight speed)
+    M += P^T (M_fe - E_t M_cond E_t^T) P   (the same for C and K; M_cond, C_cond, K_cond: structure, modal damping,
+                                            strip aerodynamics at the model's flight speed)
 
-(E embeds the model DOFs, P picks the wing DOFs: model DOFs 0-5 and the appended internal ones). With N = 1 the
-correction is exactly zero. The internal coordinates of the trim are the static recovery of the tip ones
-(q_i = -K_ii^-1 K_it q_t; zero, since the trim leaves the wing undeformed, paper III.A). The wing label groups are
-rebuilt from the modes of the FE wing with pylon and rotor, so that internal motion counts in b, c, t ... (each
-wing label names the mode with the largest share of kinetic energy in its tip DOF, as in ``sim.mode_labels``); the
-6 (N - 1) other wing modes form one more group, ``wing_higher``, which takes part in the participation fractions
-(a Floquet mode of a higher wing mode is then not named b, c or t for want of anything else) but names no mode.
-
-Cost and findings (``tests/sim/test_wing_condensation.py``). The higher wing modes are stiff (the extension and
-bending modes of short elements), so the Floquet integration takes longer: rigid-blade model, one inflow ratio,
-0.06 s condensed, 0.2 s with N = 2, 0.7 s with N = 4, 12 s with N = 8. The condensed wing's beam, chord and torsion
-frequencies with pylon and rotor are within 9e-6, 9e-6 and 1.4e-4 of the exact continuous solution; the rigid-blade
-baseline critical inflow ratios move from 1.1801 to 1.1742 (chord) and from 1.2600 to 1.2626 (torsion) with N = 4.
+(P picks the wing DOFs, E_t embeds the tip block). With N = 1 the correction is exactly zero. Trim, linearisation and
+the time march then all see the same wing. The trim leaves the wing undeformed (paper III.A), internal nodes
+included. The wing label groups are rebuilt from the modes of the FE wing with pylon and rotor, so that internal
+motion counts in b, c, t ... (each wing label names the mode with the largest share of kinetic energy in its tip
+DOF, as in ``sim.mode_labels``); the 6 (N - 1) other wing modes form one more group, ``wing_higher``, which takes
+part in the participation fractions (a Floquet mode of a higher wing mode is then not named b, c or t for want of
+anything else) but names no mode.
 """
 
 from __future__ import annotations
@@ -75,7 +68,6 @@ from scipy.linalg import eigh
 from scipy.optimize import linear_sum_assignment
 
 from sim.errors import WhirlflutterError
-from sim.linearization import PeriodicLinearSystem
 from sim.mode_labels import _WING_DOF_LABEL, LABEL_NAMES, LabelGroup
 from sim.parameters import WingParameters
 from sim.system_parts import section_aerodynamics
@@ -254,49 +246,78 @@ def finite_element_wing_matrices(model, element_count: int) -> WingMatrices:
 
 
 def wing_dof_indices(model_dimension: int, element_count: int) -> np.ndarray:
-    """Indices of the wing DOFs (tip node, then internal nodes) in the augmented coordinates (model, internal)."""
+    """Indices of the wing DOFs (tip node, then internal nodes) in a model's coordinates whose last
+    6 (N - 1) are the internal wing nodes (``sim.dofs.with_wing_nodes``) and ``model_dimension`` in all."""
     internal = NODE_DOFS * (element_count - 1)
-    return np.concatenate([np.arange(NODE_DOFS), model_dimension + np.arange(internal)])
+    return np.concatenate([np.arange(NODE_DOFS), model_dimension - internal + np.arange(internal)])
 
 
-def uncondensed_linear_system(model, system: PeriodicLinearSystem, element_count: int) -> PeriodicLinearSystem:
-    """The linearised periodic system of ``model`` (``sim.linearization.linearize``) with its condensed wing replaced
-    by ``element_count`` elements: coordinates (model DOFs, internal wing DOFs), see the module docstring."""
-    n = system.mass.shape[1]
-    if n != model.dimension:
-        raise WhirlflutterError(f"the linear system has {n} coordinates, the model {model.dimension}: uncondense once")
-    condensed = condensed_wing_matrices(model)
-    full = finite_element_wing_matrices(model, element_count)
-    wing_dofs = wing_dof_indices(n, element_count)
-    size = n + NODE_DOFS * (element_count - 1)
-    samples = system.mass.shape[0]
-    augmented = []
-    for sampled, fe, cond in ((system.mass, full.mass, condensed.mass), (system.damping, full.damping, condensed.damping),
-                              (system.stiffness, full.stiffness, condensed.stiffness)):
-        correction = fe.copy()
-        correction[:NODE_DOFS, :NODE_DOFS] -= cond
-        matrix = np.zeros((samples, size, size))
-        matrix[:, :n, :n] = sampled
-        matrix[:, wing_dofs[:, None], wing_dofs[None, :]] += correction
-        augmented.append(matrix)
-    mass, damping, stiffness = augmented
-    state = np.zeros((samples, 2 * size, 2 * size))
-    state[:, :size, size:] = np.eye(size)
-    state[:, size:, :size] = -np.linalg.solve(mass, stiffness)
-    state[:, size:, size:] = -np.linalg.solve(mass, damping)
-    trim = np.asarray(system.trim_displacement, dtype=float)
-    internal = FiniteElementWing.from_parameters(model.parameters.wing, element_count).static_recovery(trim[:NODE_DOFS])
-    return PeriodicLinearSystem(system.times, system.period, mass, damping, stiffness, state,
-                                np.concatenate([trim, internal]), system.residual_evaluations)
+@dataclass(frozen=True, eq=False)
+class WingElementTerms:
+    """What the wing in N elements changes in a model's linear matrices (module docstring): on the wing DOFs
+    (``wing_dofs``: the tip, then the internal nodes), the FE structure, lump-based modal damping and strip
+    aerodynamics minus the condensed ones the model has on its tip block. Added to the residual's linear terms, so
+    that trim, linearisation and time march all see the same wing; with N = 1 every correction is exactly zero."""
+
+    element_count: int
+    wing_dofs: np.ndarray
+    mass: np.ndarray  # (6N, 6N)
+    damping: np.ndarray  # structural (modal) damping
+    stiffness: np.ndarray  # structural stiffness
+    finite_element_wing: FiniteElementWing
+    condensed_wing: CondensedWing
+
+    @classmethod
+    def build(cls, parameters, condensed_lumped_mass: np.ndarray, model_dimension: int,
+              element_count: int) -> "WingElementTerms":
+        """``condensed_lumped_mass`` (6, 6): wing + pylon + rotor as a rigid lump at the hub (``wing_parts``)."""
+        fe = FiniteElementWing.from_parameters(parameters.wing, element_count)
+        condensed = CondensedWing.from_parameters(parameters.wing)
+        loss = parameters.wing.structural_loss_factor
+        lumped = fe.mass.copy()
+        lumped[:NODE_DOFS, :NODE_DOFS] -= condensed.mass
+        lumped[:NODE_DOFS, :NODE_DOFS] += condensed_lumped_mass
+        fe_damping, _ = modal_damping_matrix(lumped, fe.stiffness, loss)
+        condensed_damping, _ = modal_damping_matrix(condensed_lumped_mass, condensed.stiffness, loss)
+        return cls(int(element_count), wing_dof_indices(model_dimension, element_count),
+                   _less_tip_block(fe.mass, condensed.mass), _less_tip_block(fe_damping, condensed_damping),
+                   _less_tip_block(fe.stiffness, condensed.stiffness), fe, condensed)
+
+    def aerodynamic(self, flight_speed: float, density: float, compressibility_factor: float):
+        """(K_a, C_a) corrections of the strip aerodynamics at ``flight_speed``."""
+        fe_k, fe_c = self.finite_element_wing.aerodynamic_matrices(flight_speed, density, compressibility_factor)
+        cond_k, cond_c = self.condensed_wing.aerodynamic_matrices(flight_speed, density, compressibility_factor)
+        return _less_tip_block(fe_k, cond_k), _less_tip_block(fe_c, cond_c)
+
+    def add_structure(self, mass: np.ndarray, damping: np.ndarray, stiffness: np.ndarray) -> None:
+        """Add the structural corrections to a model's (n, n) matrices (in place)."""
+        block = np.ix_(self.wing_dofs, self.wing_dofs)
+        mass[block] += self.mass
+        damping[block] += self.damping
+        stiffness[block] += self.stiffness
+
+    def add_aerodynamics(self, damping: np.ndarray, stiffness: np.ndarray, flight_speed: float, density: float,
+                         compressibility_factor: float) -> None:
+        """Add the aerodynamic corrections at ``flight_speed`` to a model's (n, n) matrices (in place)."""
+        aero_k, aero_c = self.aerodynamic(flight_speed, density, compressibility_factor)
+        block = np.ix_(self.wing_dofs, self.wing_dofs)
+        damping[block] += aero_c
+        stiffness[block] += aero_k
+
+
+def _less_tip_block(finite_element: np.ndarray, condensed: np.ndarray) -> np.ndarray:
+    correction = finite_element.copy()
+    correction[:NODE_DOFS, :NODE_DOFS] -= condensed
+    return correction
 
 
 def uncondensed_label_groups(model, groups: tuple[LabelGroup, ...], element_count: int) -> tuple[LabelGroup, ...]:
-    """``sim.mode_labels.label_groups(model)`` on the augmented coordinates: rotor groups padded with zeros, wing
-    groups from the modes of the FE wing with pylon and rotor (weights omega^2 (M phi_k)(M phi_k)^T on all wing
-    DOFs); the tip DOF j names the mode with the largest share of kinetic energy (diagonal estimate) in j."""
-    n = model.dimension
-    size = n + NODE_DOFS * (element_count - 1)
-    wing_dofs = wing_dof_indices(n, element_count)
+    """The label groups of a model whose wing is in ``element_count`` elements (its last 6 (N - 1) coordinates the
+    internal wing nodes): ``groups`` (``sim.mode_labels``' groups of its layout) with the wing groups rebuilt from the
+    modes of the FE wing with pylon and rotor (weights omega^2 (M phi_k)(M phi_k)^T on all wing DOFs); the tip DOF j
+    names the mode with the largest share of kinetic energy (diagonal estimate) in j."""
+    size = model.dimension
+    wing_dofs = wing_dof_indices(size, element_count)
     full = finite_element_wing_matrices(model, element_count)
     eigenvalues, modes = eigh(full.structural_stiffness, full.lumped_mass)
     energy = np.abs(modes) ** 2 * np.diag(full.lumped_mass)[:, None]  # (wing dof, mode)
@@ -315,12 +336,7 @@ def uncondensed_label_groups(model, groups: tuple[LabelGroup, ...], element_coun
                                         float(np.sqrt(max(eigenvalues[mode_index], 0.0))))
     result = []
     for group in groups:
-        if group.label in wing_groups:
-            result.append(wing_groups.pop(group.label))
-        else:
-            weight = np.zeros((size, size))
-            weight[:n, :n] = group.weight
-            result.append(LabelGroup(group.label, group.name, weight, group.expected_frequency))
+        result.append(wing_groups.pop(group.label) if group.label in wing_groups else group)
     higher = np.setdiff1d(np.arange(modes.shape[1]), columns)
     if len(higher):
         # the 6 (N - 1) wing modes the condensed wing does not have: their energy counts, so that a Floquet mode made
@@ -330,10 +346,3 @@ def uncondensed_label_groups(model, groups: tuple[LabelGroup, ...], element_coun
         weight[wing_dofs[:, None], wing_dofs[None, :]] = omega**2 * vectors @ vectors.T
         result.append(LabelGroup(HIGHER_WING_MODES, "higher wing modes (uncondensed wing)", weight))
     return tuple(result)
-
-
-def uncondense(model, system: PeriodicLinearSystem, groups: tuple[LabelGroup, ...], element_count: int):
-    """(augmented linear system, augmented label groups): the stability analysis of ``model`` with its wing in
-    ``element_count`` elements (``sim.stability.analyze_stability(..., wing_element_count=N)``)."""
-    return (uncondensed_linear_system(model, system, element_count),
-            uncondensed_label_groups(model, groups, element_count))

@@ -32,12 +32,13 @@ def test_measured_convergence_order_is_the_schemes(model):
     assert 1.8 < order < 2.4, errors
 
 
-@pytest.mark.parametrize("model_class", ["rigid", "elastic"])
+@pytest.mark.parametrize("model_class", ["rigid", "elastic", "rigid_wing_in_two_elements"])
 def test_energy_is_conserved_in_vacuum_without_damping(model_class):
     """In vacuum, with all structural damping off and the rotor free, nothing does work: T + U is constant.
     The trapezoidal member of the family (rho_inf = 1) keeps it to O(h^2): the variation relative to the energy of the
     perturbation is below 1.5 % at 128 steps per rev and falls by more than 2.5 when the step halves (both blade
-    models)."""
+    models, and the rigid one with its wing in two finite elements through the residual: the internal node's
+    coordinates are marched and their energy counted)."""
     from sim.elastic_blade_model import ElasticBladeModel
 
     parameters = load_config(overrides={
@@ -46,8 +47,9 @@ def test_energy_is_conserved_in_vacuum_without_damping(model_class):
         "rotor": {"teeter_damping_ratio": 0.0},
         "blade": {"structural_damping_ratio": 0.0},
     }).parameters
-    cls = RigidBladeModel if model_class == "rigid" else ElasticBladeModel
-    vacuum = cls(parameters, OperatingPoint(0.0, 0.5), vacuum=True)
+    cls = ElasticBladeModel if model_class == "elastic" else RigidBladeModel
+    wing_elements = {"wing_element_count": 2} if model_class == "rigid_wing_in_two_elements" else {}
+    vacuum = cls(parameters, OperatingPoint(0.0, 0.5), vacuum=True, **wing_elements)
     variations = []
     for steps in (64, 128):
         run = simulate(vacuum, 0.5, TipImpulse("z_h", 2000.0, 0.02),

@@ -33,7 +33,7 @@ from sim.wing_finite_elements import (
     FiniteElementWing,
     condensed_wing_matrices,
     finite_element_wing_matrices,
-    uncondensed_linear_system,
+    wing_dof_indices,
 )
 
 
@@ -157,7 +157,11 @@ def test_one_element_is_the_condensed_wing_bit_for_bit(parameters, rigid):
     for name in ("mass", "damping", "stiffness", "lumped_mass", "structural_stiffness"):
         assert np.array_equal(getattr(one, name), getattr(cond, name)), name
     system = linearize(model, np.zeros(model.dimension), azimuth_samples=4)
-    same = uncondensed_linear_system(model, system, 1)
+    one_element = model.with_wing_elements(1).with_operating_point(model.operating_point)
+    assert one_element.dimension == model.dimension
+    for name in ("linear_stiffness", "linear_damping"):
+        assert np.array_equal(getattr(one_element, name), getattr(model, name)), name
+    same = linearize(one_element, np.zeros(model.dimension), azimuth_samples=4)
     for name in ("mass", "damping", "stiffness", "state_matrices", "trim_displacement"):
         assert np.array_equal(getattr(same, name), getattr(system, name)), name
     a, b = analyze_stability(rigid, 1.2), analyze_stability(rigid, 1.2, wing_element_count=1)
@@ -166,8 +170,42 @@ def test_one_element_is_the_condensed_wing_bit_for_bit(parameters, rigid):
 
 
 @pytest.mark.parametrize("name", ["rigid", "elastic"])
+def test_the_wing_in_elements_through_the_residual_is_the_augmented_linear_system(parameters, name):
+    """The wing in N = 3 elements enters the residual's linear terms; its linearisation must be the augmented system
+    of the condensed model's linearisation (module docstring of ``sim.wing_finite_elements``, assembled here
+    independently): M_aug = E M E^T + P^T (M_fe - E_t M_cond E_t^T) P, the same for C and K, with the FE and condensed
+    wing terms of ``finite_element_wing_matrices`` / ``condensed_wing_matrices``. At lambda 1.2 (wing aerodynamics on),
+    two azimuths (0 and half a revolution): equal to 1e-9 of each row's largest entry (rigid: exact Jacobians, rounding; elastic: the
+    finite-difference rule, exact on linear terms up to its rounding ~1e-10). Also fails where it should: with the
+    correction left out, the difference is of the order of the wing stiffness."""
+    count = 3
+    model = build_model(parameters, name)  # elastic: the blade modes of the model's collective, kept in both
+    condensed = model.with_operating_point(OperatingPoint(inflow_ratio=1.2, collective=0.6))
+    uncondensed = model.with_wing_elements(count).with_operating_point(condensed.operating_point)
+    n, size = condensed.dimension, uncondensed.dimension
+    assert size == n + 6 * (count - 1)
+    base = linearize(condensed, np.zeros(n), azimuth_samples=2)
+    augmented_model = linearize(uncondensed, np.zeros(size), azimuth_samples=2)
+    cond, full = condensed_wing_matrices(condensed), finite_element_wing_matrices(condensed, count)
+    wing = wing_dof_indices(size, count)
+    for which in ("mass", "damping", "stiffness"):
+        correction = getattr(full, which).copy()
+        correction[:6, :6] -= getattr(cond, which)
+        expected = np.zeros((2, size, size))
+        expected[:, :n, :n] = getattr(base, which)
+        expected[:, wing[:, None], wing[None, :]] += correction
+        actual = getattr(augmented_model, which)
+        scale = np.max(np.abs(expected), axis=2, keepdims=True)
+        assert np.max(np.abs(actual - expected) / scale) < 1e-9, which
+        if which == "stiffness":
+            without = expected.copy()
+            without[:, wing[:, None], wing[None, :]] -= correction
+            assert np.max(np.abs(actual - without) / scale) > 1e-3
+
+
+@pytest.mark.parametrize("name", ["rigid", "elastic"])
 def test_the_removed_condensed_terms_are_the_models_wing_terms(parameters, name):
-    """Invariant: what ``uncondensed_linear_system`` removes from the tip block is exactly what the model adds
+    """Invariant: what the wing in elements removes from the tip block is exactly what the model adds
     there (structure, modal damping g, strip aerodynamics at its flight speed), so nothing is removed twice or left."""
     model = build_model(parameters, name).with_operating_point(OperatingPoint(inflow_ratio=1.2, collective=0.6))
     cond = condensed_wing_matrices(model)

@@ -93,6 +93,8 @@ def _assert_advised_commands_exist(message: str) -> None:
     (["study", "--parameter", "wing.gj", "--values", "1"], ["wing.gj", "unknown key"]),
     (["sweep", "--inflow", "1.2,1.1"], ["--inflow", "ascending"]),
     (["sweep", "--inflow", "0,1"], ["--inflow", "positive"]),
+    (["sweep", "--inflow", "1.2", "--wing-elements", "0"], ["--wing-elements 0", "at least one element"]),
+    (["simulate", "--inflow", "1.2", "--wing-elements", "-1"], ["--wing-elements -1", "at least one element"]),
     (["simulate", "--inflow", "1.0", "--revs", "5", "--change", "6:wing.torsion_stiffness_factor=0.8"],
      ["--change", "revolution 6", "--revs 5"]),
     (["simulate", "--inflow", "1.0", "--change", "x:wing.torsion_stiffness_factor=0.8"], ["--change", "REV"]),

@@ -61,3 +61,12 @@ def executor(arguments):
         yield chosen
     finally:
         chosen.close()
+
+
+def wing_element_count(arguments) -> int | None:
+    """``--wing-elements N`` checked: a whole number >= 1, or None (the wing condensed to its tip)."""
+    count = arguments.wing_elements
+    if count is not None and count < 1:
+        raise WhirlflutterError(f"--wing-elements {count}: the wing needs at least one element (omit the option for "
+                                "the wing condensed to its tip)")
+    return count

@@ -18,6 +18,7 @@ from sim.config import load_config
 from sim.errors import WhirlflutterError
 from sim.models import MODEL_NAMES, build_model
 from viz.cli.console import EXIT_INTERRUPTED, report_caveats, step_progress_printer
+from viz.cli.execution_options import wing_element_count
 from viz.cli.interruption import deferred_interruptions
 from viz.cli.outputs import OutputFiles
 
@@ -30,6 +31,8 @@ def add_parser(commands) -> None:
     simulate = commands.add_parser("simulate", help="nonlinear time simulation from the windmill trim")
     simulate.add_argument("--config", help="TOML file overriding the embedded baseline xv15-two-blade")
     simulate.add_argument("--model", default="rigid", choices=MODEL_NAMES)
+    simulate.add_argument("--wing-elements", type=int, default=None, metavar="N",
+                       help="the wing in N finite elements instead of condensed to its tip (paper III.B)")
     simulate.add_argument("--inflow", type=float, help="inflow ratio V/(Omega R) (the start of a ramp otherwise)")
     simulate.add_argument("--perturb", default="mode:c",
                           help="mode:LABEL[:AMP] | impulse:DOF:IMPULSE:DURATION | chirp:DOF:AMP:F0:F1 | "
@@ -118,7 +121,7 @@ def run(arguments) -> int:
         if change.time_revolutions >= arguments.revs:
             raise WhirlflutterError(f"--change {change.description}: revolution {change.time_revolutions:g} is not "
                                     f"inside the run of --revs {arguments.revs:g}; it would never be applied")
-    model = build_model(loaded.parameters, arguments.model)
+    model = build_model(loaded.parameters, arguments.model, wing_element_count=wing_element_count(arguments))
     out = Path(arguments.out)
     targets = {"npz": out / "simulation.npz"}
     if arguments.rrd:

@@ -9,7 +9,13 @@ from sim.config import load_config
 from sim.models import MODEL_NAMES, build_model
 from sim.sweep import SweepResult, floquet_sweep, parse_inflow_range
 from viz.cli.console import EXIT_INTERRUPTED, progress_printer, report_caveats
-from viz.cli.execution_options import add_execution_arguments, check_execution_arguments, executor, point_cache
+from viz.cli.execution_options import (
+    add_execution_arguments,
+    check_execution_arguments,
+    executor,
+    point_cache,
+    wing_element_count,
+)
 from viz.cli.outputs import OutputFiles
 
 
@@ -17,6 +23,8 @@ def add_parser(commands) -> None:
     sweep = commands.add_parser("sweep", help="Floquet stability versus inflow ratio and critical inflow ratios")
     sweep.add_argument("--config", help="TOML file overriding the embedded baseline xv15-two-blade")
     sweep.add_argument("--model", default="rigid", choices=MODEL_NAMES)
+    sweep.add_argument("--wing-elements", type=int, default=None, metavar="N",
+                       help="the wing in N finite elements instead of condensed to its tip (paper III.B)")
     sweep.add_argument("--inflow", default="0.05:1.6:0.01", help="start:stop:step (stop included) or a,b,c")
     sweep.add_argument("--out", default="whirl-out", help="output directory")
     sweep.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -52,7 +60,7 @@ def run(arguments) -> int:
 
     loaded = load_config(arguments.config)
     ratios = parse_inflow_range(arguments.inflow, option="--inflow")
-    model = build_model(loaded.parameters, arguments.model)
+    model = build_model(loaded.parameters, arguments.model, wing_element_count=wing_element_count(arguments))
     check_execution_arguments(arguments)
     out = Path(arguments.out)
     with OutputFiles({"json": out / "sweep.json", "csv": out / "sweep.csv", "frequency": out / "frequency.png",
