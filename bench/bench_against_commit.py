@@ -5,7 +5,7 @@
 For each tree (this one and a detached git worktree of ``--reference``, made under the system's temporary directory)
 a fresh Python process measures, per blade model:
   - the baseline sweep (156 inflow ratios 0.05:1.6:0.01, critical inflow ratios refined, no point cache);
-  - one Floquet point at lambda = 1.2 (trim + linearisation + monodromy + labels: ``sim.stability.analyze_point``),
+  - one Floquet point at lambda = 1.2 (trim + linearisation + monodromy + labels: ``sim.solvers.stability.analyze_point``),
     median of several;
   - the nonlinear simulation at 64 steps per revolution (generalised-alpha, a tip impulse), revolutions per second of
     wall time after the trim;
@@ -33,10 +33,10 @@ CHILD = r'''
 import json, statistics, sys, time
 import numpy as np
 from sim.config import load_config
-from sim.models import build_model
-from sim.simulation import SimulationSettings, TipImpulse, simulate
-from sim.stability import analyze_point
-from sim.sweep import floquet_sweep, parse_inflow_range
+from sim.system.models import build_model
+from sim.workflows.simulation import SimulationSettings, TipImpulse, simulate
+from sim.solvers.stability import analyze_point
+from sim.workflows.sweep import floquet_sweep, parse_inflow_range
 
 name = sys.argv[1]
 loaded = load_config()
@@ -64,7 +64,7 @@ run_start = time.perf_counter()
 run = simulate(model, 1.0, TipImpulse("x_h", 800.0, 0.01), settings, config_toml=loaded.merged_toml)
 total = time.perf_counter() - run_start
 trim_start = time.perf_counter()
-from sim.trim import trim_windmill
+from sim.solvers.trim import trim_windmill
 trim_windmill(model, 1.0)
 trim = time.perf_counter() - trim_start
 out["revolutions_per_second"] = revolutions / max(total - trim, 1e-9)

@@ -25,9 +25,9 @@ import time
 
 import numpy as np
 
-from sim.beam_element import ControlPitch, SpanwiseSectionProperties
+from sim.structure.beam_element import ControlPitch, SpanwiseSectionProperties
 from sim.config import load_config
-from sim.rotating_beam import (
+from sim.structure.rotating_beam import (
     ModeKind,
     RootBoundary,
     assemble_rotating_beam,

@@ -81,7 +81,7 @@ MINIMUM_REPEAT_SECONDS = 0.1
 ROTOR_RADIUS = 3.81  # [m]
 ROTATIONAL_SPEED = 48.0  # [rad/s]
 HINGE_OFFSET = 0.15  # [m], non-zero so that the hinge jet differs from the hub jet
-HUB_FROM_WING = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # sim.frames.HUB_FROM_WING
+HUB_FROM_WING = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # sim.system.frames.HUB_FROM_WING
 
 
 class KernelInputs(NamedTuple):

@@ -13,7 +13,7 @@ blade (NASA/TP-2004-212262 p. 13) x 1.5 (property_scale); 67,200 and 16,800 brac
 
 Columns: the lowest in-vacuo rotating blade torsion frequency [per rev] (undeformed blade, ``natural_modes`` of
 ``blade_beam``, the model's 10 elements) at 0 and 50 deg collective; from the package's sweep of the elastic model
-(``sim.sweep.floquet_sweep``, as ``whirl sweep --model elastic``: trim, Floquet, continuous labels, Brent-refined
+(``sim.workflows.sweep.floquet_sweep``, as ``whirl sweep --model elastic``: trim, Floquet, continuous labels, Brent-refined
 zero crossings) the wing chord mode "c" and wing torsion mode "t" critical inflow ratios ("R": real multiplier,
 1/rev divergence) and every other mode that becomes unstable in the sweep. Also printed: the effective root torsion
 spring of the yoke in the baseline, (int_root^bearing dx / GJ)^-1, which K_c replaces, and, for comparison, the figures
@@ -30,11 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim.config import load_config
-from sim.blade_fe_sampling import blade_beam
-from sim.models import build_model
+from sim.structure.blade_fe_sampling import blade_beam
+from sim.system.models import build_model
 from sim.parameters import SystemParameters
-from sim.rotating_beam import ModeKind, natural_modes, pitch_bearing_radius, xv15_section_properties
-from sim.sweep import floquet_sweep, parse_inflow_range
+from sim.structure.rotating_beam import ModeKind, natural_modes, pitch_bearing_radius, xv15_section_properties
+from sim.workflows.sweep import floquet_sweep, parse_inflow_range
 from sim.units import FOOT, POUND_FORCE
 
 FOOT_POUND_PER_RADIAN = POUND_FORCE * FOOT  # [N m/rad]

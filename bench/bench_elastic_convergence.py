@@ -19,12 +19,12 @@ import time
 import numpy as np
 
 from sim.config import load_config
-from sim.elastic_blade_model import ElasticBladeModel
-from sim.rigid_blade_model import OperatingPoint
-from sim.rotating_beam import ModeKind, natural_modes
-from sim.blade_fe_sampling import blade_beam
-from sim.sweep import floquet_sweep, parse_inflow_range
-from sim.trim import trim_windmill
+from sim.system.elastic_blade_model import ElasticBladeModel
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.structure.rotating_beam import ModeKind, natural_modes
+from sim.structure.blade_fe_sampling import blade_beam
+from sim.workflows.sweep import floquet_sweep, parse_inflow_range
+from sim.solvers.trim import trim_windmill
 
 
 def _first_frequencies(parameters, collective: float, element_count: int) -> str:

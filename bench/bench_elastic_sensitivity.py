@@ -9,7 +9,7 @@ inputs of the elastic model are assumptions (sim/data/xv15-two-blade.toml, the m
 two elastic critical values move (and the rigid ones, for the inputs the rigid model uses too), so that one can say
 which assumptions could explain the differences from the paper and which cannot.
 
-Every critical value comes from the package's own sweep (``sim.sweep.floquet_sweep``, as ``whirl sweep``): Floquet
+Every critical value comes from the package's own sweep (``sim.workflows.sweep.floquet_sweep``, as ``whirl sweep``): Floquet
 analysis at each inflow ratio of the grid, labels kept continuous from point to point, the first zero crossing of each
 mode's real part refined by Brent's method. Columns: the chord mode "c" and the wing torsion mode "t"; because near
 1/rev at high inflow ratio the torsion, zeta1 and teeter labels can swap, also the first 1/rev divergence (real
@@ -37,17 +37,17 @@ import numpy as np
 
 import sim
 from sim.config import load_config
-from sim.blade_fe_sampling import blade_beam
-from sim.elastic_blade_model import (
+from sim.structure.blade_fe_sampling import blade_beam
+from sim.system.elastic_blade_model import (
     DEFAULT_MODE_COUNT,
     DEFAULT_TORSION_MODE_COUNT,
     ElasticBladeModel,
 )
-from sim.models import build_model
+from sim.system.models import build_model
 from sim.parameters import SystemParameters
-from sim.rigid_blade_model import OperatingPoint
-from sim.rotating_beam import ModeKind, natural_modes
-from sim.sweep import SweepResult, floquet_sweep, parse_inflow_range
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.structure.rotating_beam import ModeKind, natural_modes
+from sim.workflows.sweep import SweepResult, floquet_sweep, parse_inflow_range
 
 PAPER_ELASTIC_CHORD_CRITICAL = 1.38  # paper V, elastic-blade baseline: wing chord mode
 PAPER_ELASTIC_TORSION_CRITICAL = 1.22  # paper V, elastic-blade baseline: wing torsion 1/rev divergence

@@ -18,10 +18,10 @@ import time
 import numpy as np
 
 from sim.config import load_config
-from sim.execution import DaskExecutor, ProcessPoolExecutor, SerialExecutor
-from sim.models import build_model
-from sim.point_cache import PointCache
-from sim.sweep import floquet_sweep
+from sim.workflows.execution import DaskExecutor, ProcessPoolExecutor, SerialExecutor
+from sim.system.models import build_model
+from sim.workflows.point_cache import PointCache
+from sim.workflows.sweep import floquet_sweep
 
 
 def _timed(model, ratios, executor, cache=None):

@@ -22,7 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sim.simulation_blocks import DEFAULT_BLOCK_SAMPLES  # noqa: E402
+from sim.workflows.simulation_blocks import DEFAULT_BLOCK_SAMPLES  # noqa: E402
 from tests.viz.conftest import synthetic_recording_data  # noqa: E402
 from viz.mcap_reader import read_mcap  # noqa: E402
 from viz.mcap_recording import McapRecorder, write_mcap  # noqa: E402
@@ -35,7 +35,7 @@ SAMPLES_PER_REVOLUTION = 64
 EXTRA_SIGNALS = 14
 """16 standard signals + 14 blade modal coordinates = 30 signals."""
 STREAM_BLOCK_SAMPLES = DEFAULT_BLOCK_SAMPLES
-"""The block size ``whirl simulate`` streams with (``sim.simulation_blocks``)."""
+"""The block size ``whirl simulate`` streams with (``sim.workflows.simulation_blocks``)."""
 
 
 @dataclass(frozen=True)

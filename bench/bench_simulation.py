@@ -4,7 +4,7 @@
 
 For either blade model at the default resolution (64 steps per revolution, generalised-alpha) and at 32: medians
 of revolutions per second of wall time (after the trim), the same march of the linearised periodic system
-(sim.linearization.LinearizedSystem, same solver and step) in the same process, and the time to write the run as .rrd
+(sim.solvers.linearization.LinearizedSystem, same solver and step) in the same process, and the time to write the run as .rrd
 and .mcap relative to the simulation time.
 """
 
@@ -17,11 +17,11 @@ import time
 from pathlib import Path
 
 from sim.config import load_config
-from sim.generalized_alpha import GeneralizedAlpha
-from sim.linearization import LinearizedSystem
-from sim.models import build_model
-from sim.simulation import SimulationSettings, TipImpulse, simulate
-from sim.time_integration import march
+from sim.solvers.generalized_alpha import GeneralizedAlpha
+from sim.solvers.linearization import LinearizedSystem
+from sim.system.models import build_model
+from sim.workflows.simulation import SimulationSettings, TipImpulse, simulate
+from sim.solvers.time_integration import march
 from viz.mcap_recording import write_mcap
 from viz.rerun_recording import write_rrd
 from viz.simulation_recording import recording_data

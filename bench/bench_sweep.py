@@ -23,11 +23,11 @@ from scipy.integrate import solve_ivp
 from ident.floquet import floquet
 from ident.periodic_matrix import PeriodicMatrix
 from sim.config import load_config
-from sim.linearization import linearize
-from sim.models import build_model
-from sim.stability import analyze_stability
-from sim.sweep import floquet_sweep, parse_inflow_range
-from sim.trim import trim_windmill
+from sim.solvers.linearization import linearize
+from sim.system.models import build_model
+from sim.solvers.stability import analyze_stability
+from sim.workflows.sweep import floquet_sweep, parse_inflow_range
+from sim.solvers.trim import trim_windmill
 
 
 def _median_time(function, repeats: int) -> tuple[float, object]:

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.explicit_runge_kutta import ClassicalRungeKutta4
-from sim.generalized_alpha import GeneralizedAlpha
-from sim.time_integration import NewtonOptions, march
+from sim.solvers.explicit_runge_kutta import ClassicalRungeKutta4
+from sim.solvers.generalized_alpha import GeneralizedAlpha
+from sim.solvers.time_integration import NewtonOptions, march
 
 
 @dataclass(frozen=True)

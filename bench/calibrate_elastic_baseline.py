@@ -32,9 +32,9 @@ import numpy as np
 from scipy.optimize import minimize
 
 from sim.config import load_config
-from sim.execution import ProcessPoolExecutor, SerialExecutor
-from sim.models import build_model
-from sim.sweep import floquet_sweep
+from sim.workflows.execution import ProcessPoolExecutor, SerialExecutor
+from sim.system.models import build_model
+from sim.workflows.sweep import floquet_sweep
 
 TARGETS = {"t": 1.22, "c": 1.38}
 GRID = np.round(np.arange(0.9, 1.7001, 0.05), 10)

@@ -21,8 +21,8 @@ import sys
 import numpy as np
 
 from sim.config import load_config
-from sim.models import build_model
-from sim.sweep import floquet_sweep
+from sim.system.models import build_model
+from sim.workflows.sweep import floquet_sweep
 from sim.units import SLUG, FOOT
 
 TARGETS = {"t": 1.26, "c": 1.18}

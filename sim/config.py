@@ -34,7 +34,7 @@ from sim.parameters import (
     SystemParameters,
     WingParameters,
 )
-from sim.rotating_beam import xv15_section_properties
+from sim.structure.rotating_beam import xv15_section_properties
 from sim.units import SI_UNIT_NAMES, UnitError, angle_to_si, to_si
 
 BASELINE_NAME = "xv15-two-blade"

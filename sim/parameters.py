@@ -4,7 +4,7 @@ Every field carries a ``Spec`` in its metadata: the quantity kind (for unit conv
 and the physical check applied when loading (positive, non-negative, a fraction ...). ``sim.config`` reads TOML
 into these classes; nothing here knows about files.
 
-Sign and frame conventions are in ``sim.frames``; the degrees of freedom in ``sim.dofs``.
+Sign and frame conventions are in ``sim.system.frames``; the degrees of freedom in ``sim.system.dofs``.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ COLLECTIVE_REFERENCE_RADIUS_FRACTION = 0.75  # r/R where the collective pitch is
 
 
 class TorsionRestraint(Enum):
-    """What holds the elastic blade in torsion (``sim.rotating_beam``).
+    """What holds the elastic blade in torsion (``sim.structure.rotating_beam``).
 
     YOKE_FROM_ROOT: no control-system flexibility; the elastic torsion is clamped at the blade root (first station of
     the section table) and the yoke inboard of the pitch bearing twists with the table's GJ.

@@ -4,7 +4,7 @@ for a mode stable over the sweep; t is a real multiplier (the 1/rev divergence),
 
 import numpy as np
 
-from sim.sweep import CriticalInflow, ModeCurve, SweepResult
+from sim.workflows.sweep import CriticalInflow, ModeCurve, SweepResult
 
 RATIOS = np.round(np.arange(0.05, 1.6001, 0.05), 10)
 

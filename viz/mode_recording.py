@@ -1,4 +1,4 @@
-"""A Floquet mode's motion (``sim.mode_animation``) as a recording: the same signals, 3-D whirl picture and layout
+"""A Floquet mode's motion (``sim.workflows.mode_animation``) as a recording: the same signals, 3-D whirl picture and layout
 as a simulation's (``viz.simulation_recording``, ``viz.blueprint``), at one inflow ratio, with an event that says
 which mode it is (frequency, Re(s)/Omega, damping, whether the growth is shown)."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.mode_animation import ModeAnimation
+from sim.workflows.mode_animation import ModeAnimation
 from viz.recording_data import EventKind, EventRecord, RecordingData
 from viz.simulation_recording import (
     APPLICATION_ID,

@@ -1,5 +1,5 @@
 """The reproduction report: the paper's figures redrawn from the computed results, and the table of its statements
-with both analyses' values and a verdict (``sim.paper_statements``), for every configuration computed.
+with both analyses' values and a verdict (``sim.workflows.paper_statements``), for every configuration computed.
 
 ``report_files(results, statements, plan)`` returns every file of the report as bytes or text: ``report.md``,
 ``report.html`` (the figures embedded), ``report.json`` ({"statements": [{"id", "statement", "paper", "rigid",
@@ -13,7 +13,7 @@ with both analyses' values and a verdict (``sim.paper_statements``), for every c
 the figures as PNG (``figures/<configuration>-fig<N>.png``). In the JSON a boundary below the start of the range is
 the string "unstable from the start", a stable mode's boundary null, a mode the sweep does not have "no such mode".
 
-Every statement not reproduced (or whose number is missed) gets its measured reason (``sim.statement_reasons``), and every configuration the
+Every statement not reproduced (or whose number is missed) gets its measured reason (``sim.workflows.statement_reasons``), and every configuration the
 table of its sensitivity to the assumed inputs: each judged quantity with each input changed by +20 % alone.
 """
 
@@ -25,10 +25,10 @@ import json
 import math
 
 from sim.caveats import caveat_summary
-from sim.input_sensitivity import InputSensitivity, MeasuredChange, measured_text
-from sim.paper_statements import STATEMENTS, StatementResult, Verdict
-from sim.statement_reasons import StatementReason, statement_reasons
-from sim.reproduction import ConfigurationResults, ReproductionPlan
+from sim.workflows.input_sensitivity import InputSensitivity, MeasuredChange, measured_text
+from sim.workflows.paper_statements import STATEMENTS, StatementResult, Verdict
+from sim.workflows.statement_reasons import StatementReason, statement_reasons
+from sim.workflows.reproduction import ConfigurationResults, ReproductionPlan
 from viz.comparison_plots import plot_comparison_damping, plot_comparison_frequency
 from viz.figure_files import figure_png
 from viz.study_plots import plot_study

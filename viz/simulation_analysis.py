@@ -2,10 +2,10 @@
 predicts along the run and what the response shows, side by side in the same views.
 
 Series (``/analysis/<path>`` in .rrd, topics of the same name in MCAP), per predicted mode ``<label>``
-(``sim.onset_prediction``):
+(``sim.workflows.onset_prediction``):
 
 - ``damping/floquet/<label>``: Re(s)/Omega [1/rev] at the run's inflow ratio lambda(t), a line;
-- ``damping/identified/<label>``: Re(s)/Omega identified from the response (``sim.response_monitor``), points at
+- ``damping/identified/<label>``: Re(s)/Omega identified from the response (``sim.workflows.response_monitor``), points at
   their window centres;
 - ``damping/critical/<label>``: a cross on zero where lambda(t) passes the mode's critical inflow ratio;
 - ``frequency/floquet/<label>``, ``frequency/identified/<label>``: frequencies [1/rev];
@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.onset_prediction import OnsetPrediction
-from sim.response_monitor import MonitorUpdate, ResponseMonitor
-from sim.simulation_blocks import SimulationBlock
+from sim.workflows.onset_prediction import OnsetPrediction
+from sim.workflows.response_monitor import MonitorUpdate, ResponseMonitor
+from sim.workflows.simulation_blocks import SimulationBlock
 from viz.recording_analysis import AnalysisPoints, AnalysisSpec, AnalysisViewRange, SeriesStyle
 
 PREDICTION_SAMPLES_PER_REVOLUTION = 8

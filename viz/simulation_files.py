@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.simulation import SimulationResult
+from sim.workflows.simulation import SimulationResult
 from viz.output_file import PendingOutputFile
 from viz.simulation_recording import simulation_signals
 

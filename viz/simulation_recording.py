@@ -1,5 +1,5 @@
 """A simulation as recording input: named signals, the deformed scene and the event log, for a whole result or
-block by block while it runs (``sim.simulation_blocks``).
+block by block while it runs (``sim.workflows.simulation_blocks``).
 
 Signals (SI, radians): ``wing_tip/<dof>`` (x_h, y_h, z_h [m], alpha_h, phi_h, zeta_h [rad]), ``rotor/teeter``,
 ``rotor/coning`` (rigid model), ``rotor/azimuth_perturbation``, the model's blade signals (rigid:
@@ -16,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from sim.dofs import DofKind
-from sim.simulation import EventType, SimulationResult
-from sim.simulation_blocks import SimulationBlock
-from sim.trim import TrimResult
+from sim.system.dofs import DofKind
+from sim.workflows.simulation import EventType, SimulationResult
+from sim.workflows.simulation_blocks import SimulationBlock
+from sim.solvers.trim import TrimResult
 from viz import rerun_layout
 from viz.recording_analysis import AnalysisPoints, AnalysisSpec, AnalysisViewRange
 from viz.recording_data import (

@@ -20,7 +20,7 @@ import io
 import json
 import math
 
-from sim.parametric import ParametricStudy
+from sim.workflows.parametric import ParametricStudy
 
 
 def _number(value: float):

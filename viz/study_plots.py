@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-from sim.parametric import ParametricStudy  # noqa: E402
+from sim.workflows.parametric import ParametricStudy  # noqa: E402
 from viz.sweep_plots import _COLOURS, PAPER_SYMBOLS  # noqa: E402
 
 MODEL_STYLES = {"rigid": "-", "elastic": "--"}

@@ -4,7 +4,7 @@ The pure data step of ``whirl compare``; plotting is in ``viz.comparison_plots``
 
 ``compare_sweeps(sweeps, labels, names=...)`` checks that every chosen mode label is in every sweep, takes each
 sweep's critical inflow ratio V_f/(Omega R) of each label exactly as the sweep found it (``SweepResult.critical``,
-refined by root-finding in ``sim.sweep``), and the differences against the first sweep (the reference):
+refined by root-finding in ``sim.workflows.sweep``), and the differences against the first sweep (the reference):
 ``difference = value(sweep) - value(reference)``, None where either is stable over its range. Sweeps on different
 inflow grids are aligned on the inflow ratios they share (``common_inflow_ratio``, matched to 1e-9), where the
 largest difference of the real part of the exponent, |Re(s_i) - Re(s_ref)|/Omega, is also given per label.
@@ -26,8 +26,8 @@ import numpy as np
 
 from sim.caveats import Caveat, CaveatKind
 from sim.errors import WhirlflutterError
-from sim.mode_labels import LABEL_NAMES, label_groups
-from sim.sweep import CriticalInflow, ModeCurve, SweepResult
+from sim.solvers.mode_labels import LABEL_NAMES, label_groups
+from sim.workflows.sweep import CriticalInflow, ModeCurve, SweepResult
 
 ALIGNMENT_TOLERANCE = 1e-9
 """Two inflow ratios of different sweeps are the same point when they differ by less than this."""
@@ -91,7 +91,7 @@ class SweepComparison:
 
 def available_labels(model) -> tuple[str, ...]:
     """Mode labels a model's sweep can have: its named label groups and the neutral rotor azimuth mode; a model with
-    more modes than groups names the others after a group, numbered from 2 (``eta1_2``: ``sim.mode_naming``), which
+    more modes than groups names the others after a group, numbered from 2 (``eta1_2``: ``sim.solvers.mode_naming``), which
     ``check_labels`` accepts too. A sweep need not find every one of them."""
     named = tuple(g.label for g in label_groups(model) if g.label in LABEL_NAMES)
     return named + tuple(label for label in ("rotor_azimuth",) if label not in named)

@@ -22,7 +22,7 @@ import json
 import math
 import numpy as np
 
-from sim.sweep import SweepResult
+from sim.workflows.sweep import SweepResult
 
 
 def _clean(values) -> list:

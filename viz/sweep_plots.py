@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sim.sweep import SweepResult  # noqa: E402
+from sim.workflows.sweep import SweepResult  # noqa: E402
 
 PAPER_SYMBOLS = {
     "beta0": r"$\beta_0$",

@@ -16,7 +16,7 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
-from sim.beam_element import (
+from sim.structure.beam_element import (
     BeamModelError,
     ControlPitch,
     SpanwiseSectionProperties,
@@ -26,7 +26,7 @@ from sim.beam_element import (
     shape_functions,
 )
 from sim.config import load_config
-from sim.rotating_beam import (
+from sim.structure.rotating_beam import (
     ModeKind,
     NodalField,
     RootBoundary,

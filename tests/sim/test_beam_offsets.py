@@ -1,6 +1,6 @@
-"""Mass-centre and tension-centre offsets in the linear 15-DOF rotating-beam element (``sim.beam_element``).
+"""Mass-centre and tension-centre offsets in the linear 15-DOF rotating-beam element (``sim.structure.beam_element``).
 
-Energies (module docstring of ``sim.beam_element``; Hodges & Dowell 1974, NASA TN D-7818): the section mass m at the
+Energies (module docstring of ``sim.structure.beam_element``; Hodges & Dowell 1974, NASA TN D-7818): the section mass m at the
 mass centre, chordwise offset e_g from the elastic axis,
     X = x + u - e_g (cos th v' + sin th w'),  Y = v + e_g cos th,  Z = w + e_g sin th,   th = th1 + phi,
     T_kin = 1/2 int m [(X_t - Omega Y)^2 + (Y_t + Omega X)^2 + Z_t^2] + 1/2 int (I_theta - m e_g^2) phi_t^2
@@ -25,14 +25,14 @@ from scipy.integrate import quad, solve_bvp
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
-from sim.beam_element import (
+from sim.structure.beam_element import (
     ControlPitch,
     SpanwiseSectionProperties,
     gauss_legendre_on_interval,
     rotating_beam_element_matrices,
     shape_functions,
 )
-from sim.rotating_beam import (
+from sim.structure.rotating_beam import (
     ModeKind,
     NodalField,
     RootBoundary,

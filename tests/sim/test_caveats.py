@@ -12,14 +12,14 @@ import math
 import numpy as np
 import pytest
 
-import sim.trim
+import sim.solvers.trim
 from sim.caveats import CaveatKind
 from sim.config import load_config
 from sim.errors import ModeNotFoundError
-from sim.models import build_model
-from sim.stability import analyze_stability
-from sim.sweep import AnalysisSettings, floquet_sweep
-from sim.trim import trim_windmill
+from sim.system.models import build_model
+from sim.solvers.stability import analyze_stability
+from sim.workflows.sweep import AnalysisSettings, floquet_sweep
+from sim.solvers.trim import trim_windmill
 from viz.sweep_comparison import sweep_from_json
 from viz.sweep_files import sweep_to_json
 
@@ -65,7 +65,7 @@ def test_the_deflected_mode_fixed_point_stopping_at_its_pass_limit_is_flagged(mo
     elastic = build_model(load_config().parameters, "elastic")
     converged = trim_windmill(elastic, 1.0)
     assert (CaveatKind.NOT_CONVERGED, "modes about the trim deflection") not in _kinds(converged.caveats)
-    monkeypatch.setattr(sim.trim, "DEFLECTED_MODES_TOLERANCE", 0.0)
+    monkeypatch.setattr(sim.solvers.trim, "DEFLECTED_MODES_TOLERANCE", 0.0)
     stopped = trim_windmill(elastic, 1.0)
     assert (CaveatKind.NOT_CONVERGED, "modes about the trim deflection") in _kinds(stopped.caveats)
 
@@ -74,7 +74,7 @@ def test_a_refinement_that_falls_back_to_the_grid_is_flagged(rigid):
     """Inside the bracket of the torsion divergence the analysis finds no mode t: the refinement returns the grid
     point, not refined, with the reason; the sweep marks the critical value not refined and carries a NOT_REFINED
     caveat (before, the grid value came back as if refined)."""
-    import sim.sweep
+    import sim.workflows.sweep
 
     sweep = floquet_sweep(rigid, [1.25, 1.26, 1.27], refine_critical=False)
     before, after = sweep.points[1], sweep.points[2]
@@ -83,17 +83,18 @@ def test_a_refinement_that_falls_back_to_the_grid_is_flagged(rigid):
     def lost(ratio):
         raise ModeNotFoundError(f"no mode labelled 't' at inflow ratio {ratio}")
 
-    value, refined, reason = sim.sweep.RefinementTask(lost, 1e-4, None, ("", ()))(("t", before, after))
+    value, refined, reason = sim.workflows.sweep.RefinementTask(lost, 1e-4, None, ("", ()))(("t", before, after))
     assert value == 1.27 and not refined and "no mode labelled 't'" in reason
     refined_sweep = floquet_sweep(rigid, [1.25, 1.26, 1.27])
     assert refined_sweep.critical_entry("t").refined
     assert refined_sweep.critical_entry("t").inflow_ratio == pytest.approx(1.26, abs=0.005)
-    original = sim.sweep.RefinementTask.__call__
+    original = sim.workflows.sweep.RefinementTask.__call__
     try:
-        sim.sweep.RefinementTask.__call__ = lambda self, bracket: (bracket[2].inflow_ratio, False, "bracket lost")
+        sim.workflows.sweep.RefinementTask.__call__ = lambda self, bracket: (bracket[2].inflow_ratio, False,
+                                                                            "bracket lost")
         flagged = floquet_sweep(rigid, [1.25, 1.26, 1.27])
     finally:
-        sim.sweep.RefinementTask.__call__ = original
+        sim.workflows.sweep.RefinementTask.__call__ = original
     torsion = flagged.critical_entry("t")
     assert torsion.inflow_ratio == 1.27 and not torsion.refined
     assert (CaveatKind.NOT_REFINED, "critical inflow ratio of t") in _kinds(flagged.caveats)
@@ -121,7 +122,7 @@ def test_a_mode_unstable_from_the_start_is_reported_as_such(rigid):
 def test_results_carry_the_model_they_were_computed_with():
     elastic = build_model(load_config().parameters, "elastic")
     assert floquet_sweep(elastic, [1.0], refine_critical=False).model == "elastic"
-    from sim.simulation import ModePerturbation, SimulationSettings, simulate
+    from sim.workflows.simulation import ModePerturbation, SimulationSettings, simulate
 
     run = simulate(elastic, 1.0, ModePerturbation("c", 0.001), SimulationSettings(0.25, 32))
     assert run.model_name == "elastic"

@@ -1,4 +1,4 @@
-"""The compiled rigid-blade residual (``sim.compiled_residual``) against the NumPy residual it replaced, and its exact
+"""The compiled rigid-blade residual (``sim.system.compiled_residual``) against the NumPy residual it replaced, and its exact
 Jacobians against the finite-difference rule.
 
 ``data/residual_reference_fd7ed67.npz`` holds residuals of the NumPy-only code (commit fd7ed67, before the
@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim.compiled_residual import compiled_residual, padded_batch
+from sim.system.compiled_residual import compiled_residual, padded_batch
 from sim.config import load_config
-from sim.finite_differences import difference_jacobians
-from sim.models import build_model
+from sim.system.finite_differences import difference_jacobians
+from sim.system.models import build_model
 from sim.parameters import HubType
-from sim.rigid_blade_model import OperatingPoint, rigid_residual
+from sim.system.rigid_blade_model import OperatingPoint, rigid_residual
 
 REFERENCE = Path(__file__).parent / "data" / "residual_reference_fd7ed67.npz"
 OPERATING_POINT = OperatingPoint(1.1, 0.55, 0.4)

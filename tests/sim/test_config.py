@@ -8,13 +8,13 @@ import sys
 import numpy as np
 import pytest
 
-from sim.beam_element import ControlPitch
+from sim.structure.beam_element import ControlPitch
 from sim.config import load_config
-from sim.blade_fe_sampling import blade_beam
-from sim.elastic_blade_model import ElasticBladeModel
+from sim.structure.blade_fe_sampling import blade_beam
+from sim.system.elastic_blade_model import ElasticBladeModel
 from sim.errors import ConfigError
-from sim.rigid_blade_model import OperatingPoint
-from sim.rotating_beam import RootBoundary, assemble_rotating_beam, xv15_blade_mesh, xv15_section_properties
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.structure.rotating_beam import RootBoundary, assemble_rotating_beam, xv15_blade_mesh, xv15_section_properties
 from sim.units import FOOT, POUND_FORCE
 
 

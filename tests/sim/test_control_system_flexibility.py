@@ -16,15 +16,15 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from sim.beam_element import ControlPitch, SpanwiseSectionProperties
+from sim.structure.beam_element import ControlPitch, SpanwiseSectionProperties
 from sim.config import load_config
-from sim.blade_fe_sampling import blade_beam, sample_fields
-from sim.elastic_blade_model import ElasticBladeModel
+from sim.structure.blade_fe_sampling import blade_beam, sample_fields
+from sim.system.elastic_blade_model import ElasticBladeModel
 from sim.errors import BeamModelError, ConfigError
-from sim.linearization import jacobians
+from sim.solvers.linearization import jacobians
 from sim.parameters import TorsionRestraint
-from sim.rigid_blade_model import OperatingPoint
-from sim.rotating_beam import (
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.structure.rotating_beam import (
     ModeKind,
     NodalField,
     RootBoundary,

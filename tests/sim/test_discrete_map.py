@@ -10,10 +10,10 @@ from scipy.integrate import solve_ivp
 
 from ident.periodic_matrix import PeriodicMatrix
 from sim.config import load_config
-from sim.discrete_map import once_per_revolution_map
-from sim.linearization import linearize
-from sim.models import build_model
-from sim.stability import analyze_stability
+from sim.solvers.discrete_map import once_per_revolution_map
+from sim.solvers.linearization import linearize
+from sim.system.models import build_model
+from sim.solvers.stability import analyze_stability
 
 
 @pytest.fixture(scope="module")

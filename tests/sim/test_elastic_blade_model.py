@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.blade_fe_sampling import blade_beam, sample_fields
-from sim.elastic_blade_model import ElasticBladeModel
-from sim.linearization import jacobians
-from sim.models import MODEL_NAMES, build_model
+from sim.structure.blade_fe_sampling import blade_beam, sample_fields
+from sim.system.elastic_blade_model import ElasticBladeModel
+from sim.solvers.linearization import jacobians
+from sim.system.models import MODEL_NAMES, build_model
 from sim.parameters import TorsionRestraint
-from sim.rigid_blade_model import OperatingPoint
-from sim.rotating_beam import natural_modes
-from sim.stability import analyze_stability
-from sim.trim import trim_windmill
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.structure.rotating_beam import natural_modes
+from sim.solvers.stability import analyze_stability
+from sim.solvers.trim import trim_windmill
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +75,7 @@ def test_teeter_mode_without_spring_is_one_per_rev_in_vacuo(parameters):
 def test_modes_are_kept_and_the_modal_stiffness_follows_the_collective(parameters):
     """build_model(.., "elastic"); at another collective the model keeps its modes (same coordinates) and its modal
     structural stiffness is Phi^T (K_elastic + K_propeller) Phi of the FE assembled at that collective: the
-    cos/sin 2 theta decomposition of BladeModalBasis.stiffness_at is exact (sim.beam_element: EI_vv, EI_ww, EI_vw and
+    cos/sin 2 theta decomposition of BladeModalBasis.stiffness_at is exact (sim.structure.beam_element: EI_vv, EI_ww, EI_vw and
     the propeller moment are linear in cos 2 theta_1, sin 2 theta_1)."""
     assert "elastic" in MODEL_NAMES
     model = build_model(parameters, "elastic")
@@ -239,7 +239,7 @@ def test_moderate_deflection_terms_follow_from_the_energies(parameters, torsion_
 def test_tangent_stiffness_of_the_coupling_is_the_hessian_of_its_energy(parameters):
     """The tangent stiffness used for the modes about the deflected trim (central differences of the exact gradient)
     equals the Hessian of DeltaU from second differences of the energy alone (two independent computations)."""
-    from sim.blade_strain_energy import bending_torsion_coupling, coupling_tangent_stiffness
+    from sim.structure.blade_strain_energy import bending_torsion_coupling, coupling_tangent_stiffness
 
     model = ElasticBladeModel(parameters, OperatingPoint(1.2, math.radians(55.0), 0.0))
     basis, quadrature = model.modal_basis, model._shared.quadrature
@@ -268,8 +268,8 @@ def test_modes_about_the_deflected_trim(parameters):
     """DeltaU is cubic in the deflections, so its tangent stiffness vanishes at zero deflection and the modes about
     an undeflected blade are the undeformed modes; about the windmill trim deflection (lambda = 1.2) they differ, are
     mass-orthonormal, and the trim repeated in them is again an equilibrium with zero rotor torque."""
-    from sim.blade_modal_basis import BladeModalBasis
-    from sim.blade_strain_energy import coupling_tangent_stiffness
+    from sim.structure.blade_modal_basis import BladeModalBasis
+    from sim.structure.blade_strain_energy import coupling_tangent_stiffness
 
     trim = trim_windmill(build_model(parameters, "elastic"), 1.2)
     deflected = trim.model.modal_basis

@@ -2,7 +2,7 @@
 
 Sources: Lagrange's equations of the model's own kinetic and strain energies (the residual must be their derivatives:
 a consistency check independent of the implementation of the inertial loads), and the linear 15-DOF FE of
-``sim.beam_element`` (Hodges & Dowell 1974, NASA TN D-7818), a second, independent derivation of the same terms.
+``sim.structure.beam_element`` (Hodges & Dowell 1974, NASA TN D-7818), a second, independent derivation of the same terms.
 """
 
 import dataclasses
@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.blade_fe_sampling import blade_beam
-from sim.elastic_blade_model import ElasticBladeModel
-from sim.linearization import jacobians
+from sim.structure.blade_fe_sampling import blade_beam
+from sim.system.elastic_blade_model import ElasticBladeModel
+from sim.solvers.linearization import jacobians
 from sim.parameters import TorsionRestraint
-from sim.rigid_blade_model import OperatingPoint
-from sim.rotating_beam import ModeKind
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.structure.rotating_beam import ModeKind
 
 MASS_CENTRE_OFFSET = 0.04  # [m] forward of the elastic axis: 0.075 chord of the 21 in blade (I_c >= m e_g^2 holds)
 TENSION_CENTRE_OFFSET = -0.03  # [m] aft
@@ -147,7 +147,7 @@ def _untwisted(parameters):
 def test_linearised_residual_with_offsets_equals_the_linear_fe(baseline, twisted, collective_deg, torsion_restraint):
     """Two independent derivations of the same linear terms: the residual (offset mass in the position vector,
     U_A exact in phi, linearised numerically about the undeformed blade in vacuo, hub fixed) against the 15-DOF FE
-    of ``sim.beam_element`` (the Hodges & Dowell energies expanded by hand to second order), both projected on the
+    of ``sim.structure.beam_element`` (the Hodges & Dowell energies expanded by hand to second order), both projected on the
     same modes (whose axial rows the model drops: it has no axial DOF). Mass and gyroscopic matrices, stiffness and
     the steady loads (centrifugal offset load, tension-centre load, propeller moment), untwisted and with the deck's
     twist; with either torsion restraint (the control-system spring: no torsion inboard of the pitch bearing in

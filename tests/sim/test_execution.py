@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.execution import DaskExecutor, ProcessPoolExecutor
-from sim.models import build_model
-from sim.parametric import parametric_study
-from sim.point_cache import PointCache
-from sim.sweep import AnalysisSettings, PointTask, floquet_sweep
+from sim.workflows.execution import DaskExecutor, ProcessPoolExecutor
+from sim.system.models import build_model
+from sim.workflows.parametric import parametric_study
+from sim.workflows.point_cache import PointCache
+from sim.workflows.sweep import AnalysisSettings, PointTask, floquet_sweep
 
 RATIOS = np.round(np.arange(1.1, 1.3001, 0.02), 10)
 
@@ -103,28 +103,29 @@ def test_an_interrupted_study_resumes_from_the_cache(tmp_path):
 
 
 def test_the_code_fingerprint_follows_the_code_that_computes_points_only(tmp_path):
-    """A changed verdict rule (sim/paper_statements.py) leaves the cache valid, a changed trim (sim/trim.py)
-    invalidates it; and the modules left out are not imported by the point computation (so they cannot change a
-    point), checked in a fresh interpreter."""
+    """A changed verdict rule (sim/workflows/paper_statements.py) leaves the cache valid, a changed trim
+    (sim/solvers/trim.py) invalidates it; and the modules left out are not imported by the point computation (so
+    they cannot change a point), checked in a fresh interpreter."""
     import shutil
     import subprocess
     import sys
     from pathlib import Path
 
-    from sim.point_cache import READS_POINTS_ONLY, source_fingerprint
+    from sim.workflows.point_cache import READS_POINTS_ONLY, source_fingerprint
 
     root = Path(__file__).resolve().parents[2]
     for package in ("sim", "ident"):
         shutil.copytree(root / package, tmp_path / package)
     before = source_fingerprint(tmp_path)
-    with open(tmp_path / "sim" / "paper_statements.py", "a", encoding="utf-8") as file:
+    with open(tmp_path / "sim" / "workflows" / "paper_statements.py", "a", encoding="utf-8") as file:
         file.write("\n# a changed verdict rule\n")
     assert source_fingerprint(tmp_path) == before
-    with open(tmp_path / "sim" / "trim.py", "a", encoding="utf-8") as file:
+    with open(tmp_path / "sim" / "solvers" / "trim.py", "a", encoding="utf-8") as file:
         file.write("\n# a changed trim\n")
     assert source_fingerprint(tmp_path) != before
     modules = [path.removesuffix(".py").replace("/", ".") for path in READS_POINTS_ONLY]
-    probe = ("import sys, sim.sweep, sim.stability, sim.models, sim.rigid_blade_model, sim.elastic_blade_model, "
-             f"sim.parametric, sim.point_cache; print([m for m in {modules!r} if m in sys.modules])")
+    probe = ("import sys, sim.workflows.sweep, sim.solvers.stability, sim.system.models, sim.system.rigid_blade_model, "
+             "sim.system.elastic_blade_model, sim.workflows.parametric, sim.workflows.point_cache; "
+             f"print([m for m in {modules!r} if m in sys.modules])")
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True)
     assert result.stdout.strip() == "[]"

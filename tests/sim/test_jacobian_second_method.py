@@ -1,6 +1,6 @@
-"""The linearisation's Jacobians (``sim.linearization.jacobians``: the rigid-blade model's exact ones, automatic
+"""The linearisation's Jacobians (``sim.solvers.linearization.jacobians``: the rigid-blade model's exact ones, automatic
 differentiation of the compiled residual; the elastic-blade model's by the one finite-difference rule,
-``sim.finite_differences``: M one-sided, C and K central with steps 1e-6 x coordinate scale) against second,
+``sim.system.finite_differences``: M one-sided, C and K central with steps 1e-6 x coordinate scale) against second,
 independent methods, for both blade models at the lambda = 0.8 windmill trim and in vacuum:
 
 - M against the Hessian of the kinetic energy with respect to qdot (Lagrange: R = d/dt dT/dqdot - dT/dq + ..., so
@@ -22,10 +22,10 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.finite_differences import DIFFERENCE_STEP_RELATIVE
-from sim.linearization import jacobians, model_scales
-from sim.models import build_model
-from sim.trim import trim_windmill
+from sim.system.finite_differences import DIFFERENCE_STEP_RELATIVE
+from sim.solvers.linearization import jacobians, model_scales
+from sim.system.models import build_model
+from sim.solvers.trim import trim_windmill
 
 MODELS = ("rigid", "elastic")
 INFLOW_RATIO = 0.8

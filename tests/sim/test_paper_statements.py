@@ -5,8 +5,8 @@ trend", values in the other order "not reproduced" (Singh & Chopra IV: torsion 1
 
 import numpy as np
 
-from sim.paper_statements import STATEMENTS, Verdict, evaluate_statements
-from sim.reproduction import Configuration, ConfigurationResults
+from sim.workflows.paper_statements import STATEMENTS, Verdict, evaluate_statements
+from sim.workflows.reproduction import Configuration, ConfigurationResults
 from tests.synthetic_sweeps import RATIOS, synthetic_sweep
 
 
@@ -70,7 +70,7 @@ def test_the_verdicts_across_configurations_show_what_a_statement_depends_on():
 
 def _gj_study(rigid_failed: bool):
     """A GJ study (0.6, 0.8, 1.0): torsion unstable from the start at 0.6, then 1.1 and 1.26 in both models."""
-    from sim.parametric import ModelStudy, ParametricStudy, StudyCurve, StudyFailure
+    from sim.workflows.parametric import ModelStudy, ParametricStudy, StudyCurve, StudyFailure
 
     values = np.array([0.6, 0.8, 1.0])
 

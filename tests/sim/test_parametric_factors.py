@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.models import build_model
-from sim.rotating_beam import xv15_frequencies_versus_collective
+from sim.system.models import build_model
+from sim.structure.rotating_beam import xv15_frequencies_versus_collective
 
 
 def _parameters(**rotor):
@@ -57,7 +57,7 @@ def test_the_elastic_blade_stiffnesses_scale_with_the_square_of_the_factor():
 def test_the_teeter_spring_follows_eq_39_in_both_models():
     """In vacuo, the teeter mode of either rotor on a rigid support is a one-DOF oscillator whose frequency is
     f nu_beta per rev with the eq-39 spring (nu_beta = 1 for the baseline, no spring)."""
-    from sim.linearization import jacobians
+    from sim.solvers.linearization import jacobians
 
     for name in ("rigid", "elastic"):
         for factor in (1.0, 1.5, 2.0):

@@ -7,8 +7,8 @@ import pytest
 from scipy.linalg import eig
 
 from sim.config import load_config
-from sim.linearization import jacobians
-from sim.rigid_blade_model import OperatingPoint, RigidBladeModel
+from sim.solvers.linearization import jacobians
+from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel
 
 
 def _model(overrides=None, vacuum=False, inflow=0.7, collective=0.6):
@@ -104,7 +104,7 @@ def test_in_vacuo_rotor_frequencies_match_the_hinge_spring_closed_forms():
 def test_trim_state_is_steady_in_the_rotating_frame():
     """Axial flight, wing undeformed: the windmill trim found at psi = 0 is an equilibrium at every azimuth
     (rotor rows of R vanish), and the rotor torque is zero."""
-    from sim.trim import trim_windmill
+    from sim.solvers.trim import trim_windmill
 
     model = _model()
     trim = trim_windmill(model, 0.9)
@@ -122,8 +122,8 @@ def test_blade_passage_symmetry_of_the_residual_and_of_the_linearisation(overrid
     """Axial flight: after one blade passage T/N_b the system is the same with the blades renumbered (and the teeter
     sign flipped): R(t + T/N_b, S q, S qd, S qdd) = S R(t, q, qd, qdd). The linearisation that fills the revolution
     by this symmetry equals the one computed at every azimuth."""
-    from sim.linearization import linearize
-    from sim.trim import trim_windmill
+    from sim.solvers.linearization import linearize
+    from sim.solvers.trim import trim_windmill
 
     model = _model(overrides=overrides)
     symmetry = model.blade_passage_symmetry()

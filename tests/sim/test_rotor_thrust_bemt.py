@@ -1,9 +1,9 @@
 """Rotor thrust and torque of both blade models in hover and axial flight (propeller, windmill) against blade-element
-theory and blade-element momentum theory (BEMT) implemented here, independently of ``sim.aerodynamics``.
+theory and blade-element momentum theory (BEMT) implemented here, independently of ``sim.aerodynamics.quasi_steady``.
 
 The reference reads only the parameters: radius, rotor speed, blade count, chord (solidity), lift slope a, c_d0,
 root cut-out, twist table, air density, speed of sound, Mach limit. Section model (the one documented in
-``sim.aerodynamics``; Leishman, Principles of Helicopter Aerodynamics, 2nd ed., ch. 3, with the exact inflow angle):
+``sim.aerodynamics.quasi_steady``; Leishman, Principles of Helicopter Aerodynamics, 2nd ed., ch. 3, with the exact inflow angle):
 
     U_T = Omega r,  U_P = V + v,  U^2 = U_T^2 + U_P^2,  phi = atan2(U_P, U_T),  alpha = theta(r) - phi
     L' = 1/2 rho U^2 c a_M alpha,  a_M = a / sqrt(1 - M^2) (Prandtl-Glauert, M = U / a_sound held at the limit)
@@ -37,10 +37,10 @@ import pytest
 from scipy.optimize import brentq
 
 from sim.config import load_config
-from sim.models import build_model
-from sim.rigid_blade_model import OperatingPoint
-from sim.system_parts import AERODYNAMIC_STATIONS
-from sim.trim import trim_windmill
+from sim.system.models import build_model
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.system_parts import AERODYNAMIC_STATIONS
+from sim.solvers.trim import trim_windmill
 
 MODELS = ("rigid", "elastic")
 AZIMUTH_SAMPLES = 8  # loads averaged over one revolution (a two-bladed rotor can carry 2/rev content)
@@ -423,7 +423,7 @@ def test_windmill_trim_collective_gives_zero_bemt_torque(rotor, trims, name, inf
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "steady non-circulatory load at a coned (or bent) steady state: sim.aerodynamics adds pi rho b^2 (U omega_x - a_z) "
+    "steady non-circulatory load at a coned (or bent) steady state: sim.aerodynamics.quasi_steady adds pi rho b^2 (U omega_x - a_z) "
     "with omega_x = Omega sin(beta) and a_z the centripetal acceleration projected on the section normal; in steady "
     "rotation the normal relative velocity is constant, so the apparent-mass load is zero (the term w_x omega_y of the "
     "spanwise flow is missing); correcting it changes the rigid calibration, which is kept for now"))
@@ -435,7 +435,7 @@ def test_coned_rigid_rotor_steady_loads_are_strip_theory(rotor, models, label, i
     sin(beta) runs along the span and does not enter the strip), thrust N_b int cos(beta) (L' cos phi - D' sin phi) ds,
     torque -N_b int s cos(beta) (L' sin phi + D' cos phi) ds (blade-element theory of a coned blade; Johnson, Helicopter Theory). A steady
     state has no apparent-mass (non-circulatory) load: thin-aerofoil theory gives it from the rate of change of the
-    section's normal velocity relative to the air (Theodorsen: h'' + U alpha'; Johnson, Helicopter Theory 10.3, as cited by sim.aerodynamics), which is zero in steady
+    section's normal velocity relative to the air (Theodorsen: h'' + U alpha'; Johnson, Helicopter Theory 10.3, as cited by sim.aerodynamics.quasi_steady), which is zero in steady
     rotation. Same stations as the model: equal to an equivalent collective of 1e-6 deg. (Measured: hover thrust
     +0.12 %, propeller +1.3 %, windmill 0.05 deg of collective.)"""
     st = stations(rotor, "model")

@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.generalized_alpha import GeneralizedAlpha
-from sim.linearization import LinearizedSystem
-from sim.models import build_model
-from sim.rigid_blade_model import OperatingPoint, RigidBladeModel
-from sim.simulation import InflowRamp, ModePerturbation, SimulationSettings, TipImpulse, simulate
-from sim.time_integration import StopReason, march
+from sim.solvers.generalized_alpha import GeneralizedAlpha
+from sim.solvers.linearization import LinearizedSystem
+from sim.system.models import build_model
+from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel
+from sim.workflows.simulation import InflowRamp, ModePerturbation, SimulationSettings, TipImpulse, simulate
+from sim.solvers.time_integration import StopReason, march
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def test_energy_is_conserved_in_vacuum_without_damping(model_class):
     perturbation is below 1.5 % at 128 steps per rev and falls by more than 2.5 when the step halves (both blade
     models, and the rigid one with its wing in two finite elements through the residual: the internal node's
     coordinates are marched and their energy counted)."""
-    from sim.elastic_blade_model import ElasticBladeModel
+    from sim.system.elastic_blade_model import ElasticBladeModel
 
     parameters = load_config(overrides={
         "rigid_blade": {"lag_damping_ratio": 0.0, "flap_damping_ratio": 0.0},
@@ -100,7 +100,7 @@ def test_unstable_run_stops_cleanly_at_the_amplitude_limit(model):
 
 def test_inflow_ramp_follows_the_windmill_schedule(model):
     """The collective follows the windmill trim along a ramp: at the end it equals the trim at the final ratio."""
-    from sim.trim import trim_windmill
+    from sim.solvers.trim import trim_windmill
 
     run = simulate(model, 1.0, InflowRamp(1.0, 1.1), SimulationSettings(2.0, 32))
     assert run.inflow_ratio[0] == pytest.approx(1.0) and run.inflow_ratio[-1] == pytest.approx(1.1)
@@ -122,7 +122,7 @@ def test_jacobian_reuse_changes_only_the_newton_matrix_not_the_solution(model):
 def test_what_if_change_acts_from_its_time_on(model):
     """Halving the wing torsional stiffness after two revolutions: the identical history before (both runs without
     the Jacobian cache, which a run with changes does not use), different after, and the change logged at its time."""
-    from sim.simulation import ParameterChange
+    from sim.workflows.simulation import ParameterChange
 
     settings = SimulationSettings(4.0, 32, reuse_jacobians=False)
     base = simulate(model, 1.0, TipImpulse("alpha_h", 300.0, 0.01), settings)
@@ -139,7 +139,7 @@ def test_what_if_change_acts_from_its_time_on(model):
 
 def test_chirp_excitation_is_the_stated_sweep(model):
     """f(t) = A sin(w0 t + (w1 - w0) t^2 / (2 T)) on the chosen wing-tip DOF, T the run duration."""
-    from sim.simulation import TipChirp
+    from sim.workflows.simulation import TipChirp
 
     settings = SimulationSettings(2.0, 32)
     run = simulate(model, 0.8, TipChirp("z_h", 400.0, 0.2, 1.0), settings)

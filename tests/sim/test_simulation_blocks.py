@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.mode_animation import animate_mode, periodic_interpolation
-from sim.models import build_model
-from sim.onset_prediction import SHOWN_REAL_PART_PER_REV, prediction_from_sweep
-from sim.simulation import EventType, InflowRamp, SimulationSettings, TipImpulse, simulate
-from sim.sweep import floquet_sweep
+from sim.workflows.mode_animation import animate_mode, periodic_interpolation
+from sim.system.models import build_model
+from sim.workflows.onset_prediction import SHOWN_REAL_PART_PER_REV, prediction_from_sweep
+from sim.workflows.simulation import EventType, InflowRamp, SimulationSettings, TipImpulse, simulate
+from sim.workflows.sweep import floquet_sweep
 
 
 @pytest.fixture(scope="module")

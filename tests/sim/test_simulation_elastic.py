@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.dofs import DofKind
-from sim.explicit_runge_kutta import STABILITY_LIMIT_IMAGINARY_AXIS
-from sim.generalized_alpha import GeneralizedAlpha
-from sim.linearization import LinearizedSystem, jacobians, model_scales
-from sim.models import build_model
-from sim.simulation import (
+from sim.system.dofs import DofKind
+from sim.solvers.explicit_runge_kutta import STABILITY_LIMIT_IMAGINARY_AXIS
+from sim.solvers.generalized_alpha import GeneralizedAlpha
+from sim.solvers.linearization import LinearizedSystem, jacobians, model_scales
+from sim.system.models import build_model
+from sim.workflows.simulation import (
     InitialState,
     Integrator,
     ModePerturbation,
@@ -28,8 +28,8 @@ from sim.simulation import (
     TipImpulse,
     simulate,
 )
-from sim.time_integration import StopReason, march
-from sim.trim import trim_windmill
+from sim.solvers.time_integration import StopReason, march
+from sim.solvers.trim import trim_windmill
 
 CONVERGENCE_INFLOW_RATIO = 0.8
 CONVERGENCE_REVOLUTIONS = 2.0
@@ -195,7 +195,7 @@ def test_what_if_change_keeps_the_coordinates(model):
     same blade deflection before and after. A wing change keeps the very basis; a blade change (1.5 -> 2.0 x the
     XV-15 blade's mass and stiffness per length) projects the new blade on the old modes, which scales the modal
     structural stiffness (EI and the propeller moment, both per length) by exactly 2.0 / 1.5."""
-    from sim.simulation import changed_parameters
+    from sim.workflows.simulation import changed_parameters
 
     config = load_config().merged_toml
     trim = trim_windmill(model, 1.0)

@@ -9,12 +9,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim.input_sensitivity import AssumedInput, InputSensitivity, JudgedQuantity, Measure, measure
-from sim.paper_statements import Verdict, evaluate_statements
-from sim.parametric import ModelStudy, ParametricStudy
-from sim.reproduction import Configuration, ConfigurationResults
-from sim.statement_reasons import quantity_reason, statement_reasons
-from sim.sweep import CriticalInflow, SweepResult
+from sim.workflows.input_sensitivity import AssumedInput, InputSensitivity, JudgedQuantity, Measure, measure
+from sim.workflows.paper_statements import Verdict, evaluate_statements
+from sim.workflows.parametric import ModelStudy, ParametricStudy
+from sim.workflows.reproduction import Configuration, ConfigurationResults
+from sim.workflows.statement_reasons import quantity_reason, statement_reasons
+from sim.workflows.sweep import CriticalInflow, SweepResult
 from tests.synthetic_sweeps import RATIOS, synthetic_sweep
 
 

@@ -5,8 +5,8 @@ import pytest
 
 from sim.config import load_config
 from sim.errors import WhirlflutterError
-from sim.models import build_model
-from sim.sweep import AnalysisSettings, PointTask, floquet_sweep, parse_inflow_range
+from sim.system.models import build_model
+from sim.workflows.sweep import AnalysisSettings, PointTask, floquet_sweep, parse_inflow_range
 
 
 def test_inflow_range_includes_the_stop_value():
@@ -46,8 +46,8 @@ def test_configurations_differing_only_in_the_elastic_blade_data_share_rigid_poi
     elastic-blade model's key changes."""
     from dataclasses import replace
 
-    from sim.stability import analyze_point
-    from sim.sweep import model_fingerprint
+    from sim.solvers.stability import analyze_point
+    from sim.workflows.sweep import model_fingerprint
 
     parameters = load_config().parameters
     from sim.parameters import TorsionRestraint

@@ -11,10 +11,10 @@ import pytest
 from ident.floquet import floquet
 from ident.periodic_matrix import PeriodicMatrix
 from sim.config import load_config
-from sim.dofs import DofKind
-from sim.linearization import linearize
-from sim.models import build_model
-from sim.trim import trim_windmill
+from sim.system.dofs import DofKind
+from sim.solvers.linearization import linearize
+from sim.system.models import build_model
+from sim.solvers.trim import trim_windmill
 
 
 @pytest.fixture(scope="module")

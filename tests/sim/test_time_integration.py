@@ -14,9 +14,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from sim.errors import SimulationError
-from sim.explicit_runge_kutta import ClassicalRungeKutta4
-from sim.generalized_alpha import GeneralizedAlpha
-from sim.time_integration import (
+from sim.solvers.explicit_runge_kutta import ClassicalRungeKutta4
+from sim.solvers.generalized_alpha import GeneralizedAlpha
+from sim.solvers.time_integration import (
     NewtonOptions,
     StopReason,
     WorkTally,

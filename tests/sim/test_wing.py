@@ -7,7 +7,7 @@ import pytest
 from scipy.linalg import eig, eigh
 
 from sim.config import load_config
-from sim.wing import CondensedWing, modal_damping_matrix, rigid_body_mass_matrix
+from sim.structure.wing import CondensedWing, modal_damping_matrix, rigid_body_mass_matrix
 
 
 @pytest.fixture(scope="module")

@@ -1,5 +1,5 @@
 """Static condensation of the wing to its six tip DOFs (paper III.B) against the uncondensed wing
-(``sim.wing_finite_elements``) and against the exact solution of the continuous cantilever carrying the pylon and rotor.
+(``sim.structure.wing_finite_elements``) and against the exact solution of the continuous cantilever carrying the pylon and rotor.
 
 The "independent estimate" is the exact frequency equation of a uniform Euler-Bernoulli cantilever (and torsion and
 extension rods) with a rigid body at its free end, derived here from the boundary terms of the weak form:
@@ -9,7 +9,7 @@ extension rods) with a rigid body at its free end, derived here from the boundar
 so with the field solutions that satisfy the clamp (w = A (cosh - cos) beta y + B (sinh - sin) beta y,
 beta^4 = omega^2 m / EI; phi = C sin(gamma y), gamma^2 = omega^2 I_theta / GJ; u = D sin(k y), k^2 = omega^2 m / EA)
 the tip conditions are F(c) - omega^2 M_body q_tip(c) = 0, F the generalised tip forces
-(-EI w''', EI w'') on (w, w'), GJ phi' on phi, EA u' on u, mapped to the tip DOFs by the sign maps of ``sim.wing``.
+(-EI w''', EI w'') on (w, w'), GJ phi' on phi, EA u' on u, mapped to the tip DOFs by the sign maps of ``sim.structure.wing``.
 det = 0 is solved by brentq. Without offsets this splits into the classical equations (Blevins, Formulas for Natural
 Frequency and Mode Shape, ch. 8 (beam with end mass) and ch. 12 (torsion with end inertia); Laura, Pombo & Susemihl,
 J. Sound Vib. 37 (1974) 161 for the end mass with rotary inertia).
@@ -23,13 +23,13 @@ from scipy.linalg import eigh
 from scipy.optimize import brentq
 
 from sim.config import load_config
-from sim.linearization import linearize
-from sim.models import build_model
-from sim.rigid_blade_model import OperatingPoint, RigidBladeProperties
-from sim.stability import analyze_stability
-from sim.sweep import floquet_sweep
-from sim.wing import AXIAL_FROM_TIP, BEAM_FROM_TIP, CHORD_FROM_TIP, TORSION_FROM_TIP, CondensedWing
-from sim.wing_finite_elements import (
+from sim.solvers.linearization import linearize
+from sim.system.models import build_model
+from sim.system.rigid_blade_model import OperatingPoint, RigidBladeProperties
+from sim.solvers.stability import analyze_stability
+from sim.workflows.sweep import floquet_sweep
+from sim.structure.wing import AXIAL_FROM_TIP, BEAM_FROM_TIP, CHORD_FROM_TIP, TORSION_FROM_TIP, CondensedWing
+from sim.structure.wing_finite_elements import (
     FiniteElementWing,
     condensed_wing_matrices,
     finite_element_wing_matrices,
@@ -172,7 +172,7 @@ def test_one_element_is_the_condensed_wing_bit_for_bit(parameters, rigid):
 @pytest.mark.parametrize("name", ["rigid", "elastic"])
 def test_the_wing_in_elements_through_the_residual_is_the_augmented_linear_system(parameters, name):
     """The wing in N = 3 elements enters the residual's linear terms; its linearisation must be the augmented system
-    of the condensed model's linearisation (module docstring of ``sim.wing_finite_elements``, assembled here
+    of the condensed model's linearisation (module docstring of ``sim.structure.wing_finite_elements``, assembled here
     independently): M_aug = E M E^T + P^T (M_fe - E_t M_cond E_t^T) P, the same for C and K, with the FE and condensed
     wing terms of ``finite_element_wing_matrices`` / ``condensed_wing_matrices``. At lambda 1.2 (wing aerodynamics on),
     two azimuths (0 and half a revolution): equal to 1e-9 of each row's largest entry (rigid: exact Jacobians, rounding; elastic: the

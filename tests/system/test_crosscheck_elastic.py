@@ -1,6 +1,6 @@
 """Floquet damping == damping identified from the nonlinear time response, elastic-blade model.
 
-The same cross-check as test_crosscheck_rigid.py (``sim.crosscheck``): at each inflow ratio the Floquet analysis of
+The same cross-check as test_crosscheck_rigid.py (``sim.workflows.crosscheck``): at each inflow ratio the Floquet analysis of
 the linearised periodic system against ERA on once-per-revolution samples of the nonlinear RK4 simulation of the same
 residual (the monodromy map). Required: damping ratio within 0.003 absolute or 5 % relative, whichever is larger, and
 frequency within 1 %, for every mode b, c, t, zeta1 whose damping ratio magnitude is below 0.1; a mode that cannot be
@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.crosscheck import COMPARED_DAMPING_LIMIT, CROSSCHECK_LABELS, crosscheck
-from sim.models import build_model
-from sim.sweep import floquet_sweep
+from sim.workflows.crosscheck import COMPARED_DAMPING_LIMIT, CROSSCHECK_LABELS, crosscheck
+from sim.system.models import build_model
+from sim.workflows.sweep import floquet_sweep
 
 pytestmark = pytest.mark.slow
 

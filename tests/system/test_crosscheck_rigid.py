@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.crosscheck import crosscheck
-from sim.models import build_model
+from sim.workflows.crosscheck import crosscheck
+from sim.system.models import build_model
 
 INFLOW_RATIOS = (0.4, 0.6, 0.8, 0.9, 1.0, 1.1, 1.15, 1.2, 1.25)
 

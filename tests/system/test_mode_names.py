@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.models import build_model
-from sim.parametric import parametric_study
-from sim.sweep import analyze_by_continuation, floquet_sweep
+from sim.system.models import build_model
+from sim.workflows.parametric import parametric_study
+from sim.workflows.sweep import analyze_by_continuation, floquet_sweep
 
 
 def _continuous(curve, max_frequency_step, max_real_step):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.parametric import parametric_study
+from sim.workflows.parametric import parametric_study
 
 
 @pytest.fixture(scope="module")

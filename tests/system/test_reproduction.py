@@ -9,10 +9,10 @@ import json
 import numpy as np
 import pytest
 
-from sim.input_sensitivity import AssumedInput, JudgedQuantity, Measure
-from sim.paper_statements import STATEMENTS, Verdict, evaluate_statements
-from sim.point_cache import PointCache
-from sim.reproduction import ReproductionPlan, StudySpec, reproduce
+from sim.workflows.input_sensitivity import AssumedInput, JudgedQuantity, Measure
+from sim.workflows.paper_statements import STATEMENTS, Verdict, evaluate_statements
+from sim.workflows.point_cache import PointCache
+from sim.workflows.reproduction import ReproductionPlan, StudySpec, reproduce
 from viz.cli.reproduce_command import configuration
 from viz.reproduction_report import report_files
 
@@ -88,8 +88,8 @@ def test_the_elastic_calibration_variant_gives_the_values_its_file_states():
     beam mode unstable at 1.322 (paper IV: 1.22, 1.38, beam stable: inside the plausible bounds the two unknowns cannot
     meet both targets)."""
     from sim.config import load_config_text
-    from sim.models import build_model
-    from sim.sweep import floquet_sweep
+    from sim.system.models import build_model
+    from sim.workflows.sweep import floquet_sweep
 
     variant = configuration("elastic-calibration")
     model = build_model(load_config_text(variant.config_toml, "<elastic calibration>").parameters, "elastic")
@@ -106,9 +106,9 @@ def test_the_sensitivity_changes_the_input_it_names_and_every_statement_not_repr
     from dataclasses import replace
 
     from sim.config import load_config
-    from sim.models import build_model
-    from sim.parametric import STUDY_CRITICAL_TOLERANCE
-    from sim.sweep import floquet_sweep
+    from sim.system.models import build_model
+    from sim.workflows.parametric import STUDY_CRITICAL_TOLERANCE
+    from sim.workflows.sweep import floquet_sweep
 
     results, statements, files = reproduction
     parameters = load_config().parameters

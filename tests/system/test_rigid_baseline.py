@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.models import build_model
-from sim.sweep import floquet_sweep
+from sim.system.models import build_model
+from sim.workflows.sweep import floquet_sweep
 
 
 @pytest.fixture(scope="module")

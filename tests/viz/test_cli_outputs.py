@@ -29,12 +29,12 @@ def _no_computation(*arguments, **keywords):
 
 @pytest.mark.parametrize("command, module, function", [
     (["sweep", "--inflow", "1.0"], "viz.cli.sweep_command", "floquet_sweep"),
-    (["simulate", "--inflow", "1.0", "--revs", "1"], "sim.simulation", "simulate"),
+    (["simulate", "--inflow", "1.0", "--revs", "1"], "sim.workflows.simulation", "simulate"),
     (["study", "--parameter", "wing.torsion_stiffness_factor", "--values", "1", "--inflow", "1.0"],
-     "sim.parametric", "parametric_study"),
-    (["crosscheck", "--inflow", "1.0"], "sim.crosscheck", "crosscheck"),
+     "sim.workflows.parametric", "parametric_study"),
+    (["crosscheck", "--inflow", "1.0"], "sim.workflows.crosscheck", "crosscheck"),
     (["compare", "--models", "rigid", "--inflow", "1.0"], "viz.cli.compare_command", "floquet_sweep"),
-    (["reproduce", "--quick", "--configurations", "baseline"], "sim.reproduction", "reproduce"),
+    (["reproduce", "--quick", "--configurations", "baseline"], "sim.workflows.reproduction", "reproduce"),
 ])
 @pytest.mark.parametrize("place", ["proc", "file", "below_file"])
 def test_a_bad_output_place_fails_before_the_computation(command, module, function, place, tmp_path, capsys,
@@ -161,8 +161,8 @@ def test_reproduce_writes_its_report_and_names_the_statements_it_explains(tmp_pa
     """``whirl reproduce`` on a tiny plan (one configuration, no study): exit 0, report.md/html/json written with the
     figures the command announced, and the statements the report explains (not reproduced, or the paper's number
     missed) listed at the command line, the same as report.json's reasons."""
-    from sim.input_sensitivity import AssumedInput
-    from sim.reproduction import ReproductionPlan
+    from sim.workflows.input_sensitivity import AssumedInput
+    from sim.workflows.reproduction import ReproductionPlan
 
     tiny = ReproductionPlan(baseline_inflow=(0.05, 0.1), study_inflow=(0.1,), studies=(), flap_factor_inflow=(0.1,),
                             sensitivity_inputs=(AssumedInput("wing.structural_loss_factor", 1.2, ("rigid", "elastic"),

@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.models import build_model
-from sim.sweep import CriticalInflow, ModeCurve, SweepResult, floquet_sweep, parse_inflow_range
+from sim.system.models import build_model
+from sim.workflows.sweep import CriticalInflow, ModeCurve, SweepResult, floquet_sweep, parse_inflow_range
 from viz.cli import main
 from viz.comparison_plots import lines_by_gid, plot_comparison_damping, plot_comparison_frequency
 from viz.sweep_comparison import compare_sweeps, read_sweep_file, sweep_from_json

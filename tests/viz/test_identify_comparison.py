@@ -3,7 +3,7 @@ record's system is not the one the Floquet analysis is computed for.
 
 Known answers: the rigid baseline at lambda = 1.0 has its chord mode at 0.5382/rev with damping ratio 0.0082
 (Floquet); with the wing torsional stiffness x 0.8 the chord damping ratio is 0.0134 (0.5339/rev), a difference of
-0.005, larger than the agreement criterion (0.003 or 5 %, frequency 1 %; ``sim.crosscheck``).
+0.005, larger than the agreement criterion (0.003 or 5 %, frequency 1 %; ``sim.workflows.crosscheck``).
 """
 
 import json
@@ -113,8 +113,8 @@ def test_labels_are_those_of_a_sweep_at_the_same_condition(tmp_path):
     """At lambda = 1.3 (rigid) the sweep from low inflow names the 1/rev divergence t (unstable, real multiplier) and
     the 1.14/rev lag mode zeta1; a one-point analysis by participation alone called the divergence zeta1."""
     from sim.config import load_config
-    from sim.models import build_model
-    from sim.sweep import analyze_by_continuation, floquet_sweep
+    from sim.system.models import build_model
+    from sim.workflows.sweep import analyze_by_continuation, floquet_sweep
 
     import numpy as np
 

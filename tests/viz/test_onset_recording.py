@@ -18,9 +18,9 @@ from PIL import Image
 from rerun.chunk import RrdReader
 
 from sim.config import load_config
-from sim.crosscheck import DAMPING_TOLERANCE_ABSOLUTE, DAMPING_TOLERANCE_RELATIVE
-from sim.models import build_model
-from sim.sweep import analyze_by_continuation
+from sim.workflows.crosscheck import DAMPING_TOLERANCE_ABSOLUTE, DAMPING_TOLERANCE_RELATIVE
+from sim.system.models import build_model
+from sim.workflows.sweep import analyze_by_continuation
 from viz import viewer
 from viz.cli import main
 from viz.mcap_reader import read_mcap
@@ -216,7 +216,7 @@ def test_a_headless_screenshot_at_the_end_shows_every_row_of_time_series(ramp_ru
 
 
 def test_animate_records_the_floquet_mode_and_refuses_an_unknown_label(tmp_path: Path, capsys) -> None:
-    from sim.mode_animation import animate_mode
+    from sim.workflows.mode_animation import animate_mode
 
     out = tmp_path / "modes"
     assert main(["animate", "--mode", "t", "--inflow", "1.3", "--revs", "2", "--samples-per-rev", "16",

@@ -6,8 +6,8 @@ import json
 from dataclasses import replace
 
 from sim.caveats import Caveat, CaveatKind
-from sim.paper_statements import evaluate_statements
-from sim.reproduction import Configuration, ConfigurationResults, ReproductionPlan
+from sim.workflows.paper_statements import evaluate_statements
+from sim.workflows.reproduction import Configuration, ConfigurationResults, ReproductionPlan
 from tests.synthetic_sweeps import RATIOS, synthetic_sweep
 from viz.reproduction_report import caveat_lines, report_files
 

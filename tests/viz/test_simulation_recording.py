@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from sim.config import load_config
-from sim.models import build_model
-from sim.rigid_blade_model import RigidBladeModel
-from sim.simulation import SimulationSettings, TipImpulse, simulate
-from sim.time_integration import StopReason
+from sim.system.models import build_model
+from sim.system.rigid_blade_model import RigidBladeModel
+from sim.workflows.simulation import SimulationSettings, TipImpulse, simulate
+from sim.solvers.time_integration import StopReason
 from viz.mcap_reader import read_mcap
 from viz.mcap_recording import write_mcap
 from viz.rerun_reader import read_rrd_signals

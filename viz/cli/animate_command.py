@@ -8,7 +8,7 @@ from pathlib import Path
 
 from sim.config import load_config
 from sim.errors import WhirlflutterError
-from sim.models import MODEL_NAMES, build_model
+from sim.system.models import MODEL_NAMES, build_model
 from viz.cli.outputs import OutputFiles
 
 WHIRLFLUTTER_VERSION = "0.1.0"
@@ -37,7 +37,7 @@ def add_parser(commands) -> None:
 
 
 def run(arguments) -> int:
-    from sim.mode_animation import animate_mode
+    from sim.workflows.mode_animation import animate_mode
 
     for option, value in (("--inflow", arguments.inflow), ("--revs", arguments.revs),
                           ("--amplitude", arguments.amplitude), ("--deflection-scale", arguments.deflection_scale),

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from sim.config import load_config
 from sim.errors import WhirlflutterError
-from sim.models import MODEL_NAMES, build_model
-from sim.sweep import floquet_sweep, parse_inflow_range
+from sim.system.models import MODEL_NAMES, build_model
+from sim.workflows.sweep import floquet_sweep, parse_inflow_range
 from viz.cli.console import EXIT_INTERRUPTED, note, progress_printer, report_caveats
 from viz.cli.execution_options import add_execution_arguments, check_execution_arguments, executor, point_cache
 from viz.cli.outputs import OutputFiles

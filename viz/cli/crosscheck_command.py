@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 
 from sim.config import load_config
-from sim.models import MODEL_NAMES, build_model
-from sim.sweep import parse_inflow_range
+from sim.system.models import MODEL_NAMES, build_model
+from sim.workflows.sweep import parse_inflow_range
 from viz.cli.console import EXIT_INTERRUPTED, progress_printer
 from viz.cli.outputs import OutputFiles
 
@@ -42,8 +42,8 @@ def crosscheck_records(result) -> list[dict]:
 def run(arguments) -> int:
     import numpy as np
 
-    from sim.crosscheck import crosscheck
-    from sim.sweep import floquet_sweep
+    from sim.workflows.crosscheck import crosscheck
+    from sim.workflows.sweep import floquet_sweep
     from viz.figure_files import figure_png
     from viz.identification_plots import plot_crosscheck
 

@@ -2,7 +2,7 @@
 
 ``--workers N`` (a local process pool; default all cores), ``--dask-workers N`` (a Dask LocalCluster) or
 ``--scheduler ADDRESS`` (an existing Dask cluster); ``--cache DIR`` / ``--no-cache`` (default: the user cache
-directory, ``sim.point_cache.default_cache_directory``). The numbers do not depend on any of these.
+directory, ``sim.workflows.point_cache.default_cache_directory``). The numbers do not depend on any of these.
 """
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ from __future__ import annotations
 import contextlib
 
 from sim.errors import WhirlflutterError
-from sim.execution import DaskExecutor, ProcessPoolExecutor, SerialExecutor, default_worker_count
-from sim.point_cache import PointCache, default_cache_directory
+from sim.workflows.execution import DaskExecutor, ProcessPoolExecutor, SerialExecutor, default_worker_count
+from sim.workflows.point_cache import PointCache, default_cache_directory
 
 
 def add_execution_arguments(parser) -> None:

@@ -4,7 +4,7 @@ prediction of the same condition compared with the identified poles.
 The comparison is formed from two independent quantities: the Floquet mode (linearised periodic system at the
 recorded condition, named by the continuation from low inflow as a sweep names it) and the identified pole of its
 harmonic family (frequency matched modulo Omega), moved onto the Floquet mode's frequency branch before its damping
-ratio is formed (``sim.crosscheck.comparison_row``). A record that does not hold one condition (an inflow ramp, a
+ratio is formed (``sim.workflows.crosscheck.comparison_row``). A record that does not hold one condition (an inflow ramp, a
 what-if change after the start) is said to be so, and its rows are marked as no check.
 """
 
@@ -204,10 +204,10 @@ def _compare(result, recorded, config, arguments):
     """Rows {label, floquet_damping_ratio, identified_damping_ratio, floquet_frequency_per_rev,
     identified_frequency_per_rev, agrees, note} and the Floquet condition, or ([], None) without a configuration."""
     from ident.periodic_identification import match_to_floquet
-    from sim.crosscheck import comparison_row
-    from sim.models import build_model
-    from sim.simulation import changed_parameters
-    from sim.sweep import analyze_by_continuation
+    from sim.workflows.crosscheck import comparison_row
+    from sim.system.models import build_model
+    from sim.workflows.simulation import changed_parameters
+    from sim.workflows.sweep import analyze_by_continuation
 
     condition = recorded_condition(recorded)
     if config is None or condition is None:

@@ -36,7 +36,7 @@ def configuration(name: str):
     rigid-blade analysis), the same unknowns calibrated on the elastic-blade analysis (a second embedded
     configuration), and the baseline with the control-system (pitch-link) flexibility of the XV-15 at the pitch
     bearing instead of the yoke's torsion."""
-    from sim.reproduction import Configuration
+    from sim.workflows.reproduction import Configuration
 
     if name == "baseline":
         loaded = load_config()
@@ -61,9 +61,9 @@ def configuration(name: str):
 
 
 def run(arguments) -> int:
-    from sim.paper_statements import evaluate_statements
-    from sim.reproduction import ReproductionPlan, reproduce
-    from sim.statement_reasons import statement_reasons
+    from sim.workflows.paper_statements import evaluate_statements
+    from sim.workflows.reproduction import ReproductionPlan, reproduce
+    from sim.workflows.statement_reasons import statement_reasons
     from viz.reproduction_report import caveat_lines, report_files
 
     names = [n.strip() for n in arguments.configurations.split(",") if n.strip()]

@@ -1,11 +1,11 @@
 """``whirl simulate``: a what-if nonlinear time simulation from the windmill trim, written as simulation.npz and, on
 request, Rerun (.rrd) and MCAP recordings (with a Foxglove layout for the MCAP topics).
 
-The recordings are streamed while the simulation marches (``sim.simulation_blocks``): each block of samples goes
+The recordings are streamed while the simulation marches (``sim.workflows.simulation_blocks``): each block of samples goes
 into the staged temporary files at once, so memory does not grow with the run and an interrupted run leaves valid
 recordings of what it computed. They carry the Floquet prediction along the run (a sweep over a ramp's range, or
 one analysis at a constant inflow ratio) and the damping identified from the response as it runs
-(``sim.response_monitor``).
+(``sim.workflows.response_monitor``).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 
 from sim.config import load_config
 from sim.errors import WhirlflutterError
-from sim.models import MODEL_NAMES, build_model
+from sim.system.models import MODEL_NAMES, build_model
 from viz.cli.console import EXIT_INTERRUPTED, report_caveats, step_progress_printer
 from viz.cli.execution_options import wing_element_count
 from viz.cli.interruption import deferred_interruptions
@@ -56,8 +56,8 @@ def add_parser(commands) -> None:
 
 
 def parse_perturbation(text: str):
-    """``--perturb`` text -> the perturbation of ``sim.simulation``."""
-    from sim.simulation import InflowRamp, ModePerturbation, TipChirp, TipImpulse
+    """``--perturb`` text -> the perturbation of ``sim.workflows.simulation``."""
+    from sim.workflows.simulation import InflowRamp, ModePerturbation, TipChirp, TipImpulse
 
     kind, _, rest = text.partition(":")
     fields = rest.split(":") if rest else []
@@ -81,7 +81,7 @@ def parse_perturbation(text: str):
 
 def parse_change(text: str):
     """``REV:table.key=value`` -> ParameterChange (value parsed as TOML: 0.8, "12 ft", true)."""
-    from sim.simulation import ParameterChange
+    from sim.workflows.simulation import ParameterChange
 
     when, _, assignment = text.partition(":")
     key, _, value = assignment.partition("=")
@@ -103,7 +103,7 @@ def parse_change(text: str):
 def run(arguments) -> int:
     import numpy as np
 
-    from sim.simulation import InflowRamp, ModePerturbation, SimulationSettings, changed_parameters, simulate
+    from sim.workflows.simulation import InflowRamp, ModePerturbation, SimulationSettings, changed_parameters, simulate
 
     loaded = load_config(arguments.config)
     perturbation = parse_perturbation(arguments.perturb)
@@ -134,14 +134,14 @@ def run(arguments) -> int:
         critical, prediction = None, None
         always = (perturbation.label,) if isinstance(perturbation, ModePerturbation) else ()
         if isinstance(perturbation, InflowRamp):
-            from sim.onset_prediction import prediction_from_sweep
-            from sim.sweep import floquet_sweep
+            from sim.workflows.onset_prediction import prediction_from_sweep
+            from sim.workflows.sweep import floquet_sweep
 
             sweep = floquet_sweep(model, np.linspace(perturbation.start, perturbation.stop, RAMP_SWEEP_POINTS))
             critical = {c.label: c.inflow_ratio for c in sweep.critical if c.inflow_ratio is not None}
             prediction = prediction_from_sweep(model, sweep, always=always)
         elif arguments.rrd or arguments.mcap:
-            from sim.onset_prediction import prediction_at
+            from sim.workflows.onset_prediction import prediction_at
 
             prediction = prediction_at(model, inflow, always=always)
         recordings = None
@@ -196,8 +196,8 @@ class _StreamedRecordings:
     def _open(self, block) -> None:
         import numpy as np
 
-        from sim.response_monitor import ResponseMonitor
-        from sim.simulation import InflowRamp, TipChirp, TipImpulse
+        from sim.workflows.response_monitor import ResponseMonitor
+        from sim.workflows.simulation import InflowRamp, TipChirp, TipImpulse
         from viz.mcap_recording import McapRecorder
         from viz.rerun_recording import RrdRecorder
         from viz.simulation_analysis import SimulationAnalysisSeries, analysis_specs, analysis_view_ranges

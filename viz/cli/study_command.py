@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from sim.config import load_config
-from sim.sweep import parse_inflow_range, parse_number_range
+from sim.workflows.sweep import parse_inflow_range, parse_number_range
 from viz.cli.compare_command import parse_models
 from viz.cli.console import EXIT_INTERRUPTED, progress_printer, warn
 from viz.cli.execution_options import add_execution_arguments, check_execution_arguments, executor, point_cache
@@ -41,7 +41,7 @@ def study_models(arguments) -> list[str]:
 
 
 def run(arguments) -> int:
-    from sim.parametric import parameter_override, parametric_study
+    from sim.workflows.parametric import parameter_override, parametric_study
     from viz.figure_files import figure_png
     from viz.study_files import study_table, study_to_csv, study_to_json
     from viz.study_plots import plot_study

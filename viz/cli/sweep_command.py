@@ -6,8 +6,8 @@ import time
 from pathlib import Path
 
 from sim.config import load_config
-from sim.models import MODEL_NAMES, build_model
-from sim.sweep import SweepResult, floquet_sweep, parse_inflow_range
+from sim.system.models import MODEL_NAMES, build_model
+from sim.workflows.sweep import SweepResult, floquet_sweep, parse_inflow_range
 from viz.cli.console import EXIT_INTERRUPTED, progress_printer, report_caveats
 from viz.cli.execution_options import (
     add_execution_arguments,
