@@ -31,12 +31,19 @@ ROOT = Path(__file__).resolve().parents[1]
 
 CHILD = r'''
 import json, statistics, sys, time
-import numpy as np
 from sim.config import load_config
-from sim.system.models import build_model
-from sim.workflows.simulation import SimulationSettings, TipImpulse, simulate
-from sim.solvers.stability import analyze_point
-from sim.workflows.sweep import floquet_sweep, parse_inflow_range
+try:  # sim/ in folders by discipline
+    from sim.system.models import build_model
+    from sim.workflows.simulation import SimulationSettings, TipImpulse, simulate
+    from sim.solvers.stability import analyze_point
+    from sim.solvers.trim import trim_windmill
+    from sim.workflows.sweep import floquet_sweep, parse_inflow_range
+except ImportError:  # a tree from before the folders
+    from sim.models import build_model
+    from sim.simulation import SimulationSettings, TipImpulse, simulate
+    from sim.stability import analyze_point
+    from sim.trim import trim_windmill
+    from sim.sweep import floquet_sweep, parse_inflow_range
 
 name = sys.argv[1]
 loaded = load_config()
@@ -64,7 +71,6 @@ run_start = time.perf_counter()
 run = simulate(model, 1.0, TipImpulse("x_h", 800.0, 0.01), settings, config_toml=loaded.merged_toml)
 total = time.perf_counter() - run_start
 trim_start = time.perf_counter()
-from sim.solvers.trim import trim_windmill
 trim_windmill(model, 1.0)
 trim = time.perf_counter() - trim_start
 out["revolutions_per_second"] = revolutions / max(total - trim, 1e-9)

@@ -7,8 +7,10 @@ rotation, Coriolis and centrifugal terms of the equations of motion come out of 
 16-18) instead of being added by hand. With qdot = e_i, qddot = 0 and a constant time jet, the first-order part is
 the partial velocity dr/dq_i used to project forces (virtual work).
 
-Every function is functional (no in-place writes) and works on NumPy arrays and on JAX arrays alike (``namespace``),
-so that the same kinematics serves the NumPy evaluation and the compiled residual (``sim.system.compiled_residual``).
+Every function works on NumPy arrays and on JAX arrays alike (``namespace``), so that the same kinematics serves the
+NumPy evaluation and the compiled residual (``sim.system.compiled_residual``): functional (no in-place writes) for
+JAX, preallocated writes for NumPy (the elastic-blade model, evaluated by NumPy, spent 7-10 % of a Floquet point in
+``np.stack`` with the functional form).
 """
 
 from __future__ import annotations
@@ -46,7 +48,13 @@ def constant(value: np.ndarray) -> np.ndarray:
 def multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Jet of a(t) b(t) (elementwise, broadcasting): Leibniz rule."""
     xp = namespace(a, b)
-    return xp.stack([a[0] * b[0], a[1] * b[0] + a[0] * b[1], a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2]])
+    first = a[0] * b[0]
+    second, third = a[1] * b[0] + a[0] * b[1], a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2]
+    if xp is not np:
+        return xp.stack([first, second, third])
+    out = np.empty((3,) + first.shape)  # NumPy: one preallocated array (a third of np.stack's cost on small arrays)
+    out[0], out[1], out[2] = first, second, third
+    return out
 
 
 def sine_cosine(angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -55,8 +63,12 @@ def sine_cosine(angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     s, c = xp.sin(angle[0]), xp.cos(angle[0])
     rate, second = angle[1], angle[2]
     rate_squared = rate * rate
-    sine = xp.stack([s, c * rate, c * second - s * rate_squared])
-    cosine = xp.stack([c, -s * rate, -s * second - c * rate_squared])
+    if xp is not np:
+        return (xp.stack([s, c * rate, c * second - s * rate_squared]),
+                xp.stack([c, -s * rate, -s * second - c * rate_squared]))
+    sine, cosine = np.empty_like(angle), np.empty_like(angle)
+    sine[0], sine[1], sine[2] = s, c * rate, c * second - s * rate_squared
+    cosine[0], cosine[1], cosine[2] = c, -s * rate, -s * second - c * rate_squared
     return sine, cosine
 
 
@@ -98,8 +110,15 @@ def contract(subscripts: str, a, b):
 def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Jet of the matrix product A(t) B(t) (also matrix-vector with b[..., None])."""
     xp = namespace(a, b)
-    return xp.stack([product(a[0], b[0]), product(a[1], b[0]) + product(a[0], b[1]),
-                     product(a[2], b[0]) + 2.0 * product(a[1], b[1]) + product(a[0], b[2])])
+    if xp is not np:
+        return xp.stack([product(a[0], b[0]), product(a[1], b[0]) + product(a[0], b[1]),
+                         product(a[2], b[0]) + 2.0 * product(a[1], b[1]) + product(a[0], b[2])])
+    first = a[0] @ b[0]
+    out = np.empty((3,) + first.shape)
+    out[0] = first
+    out[1] = a[1] @ b[0] + a[0] @ b[1]
+    out[2] = a[2] @ b[0] + 2.0 * (a[1] @ b[1]) + a[0] @ b[2]
+    return out
 
 
 def matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -120,6 +139,14 @@ def rotation(axis: int, angle: np.ndarray) -> np.ndarray:
     xp = namespace(angle)
     s, c = sine_cosine(angle)
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    if xp is np:
+        matrix = np.zeros(c.shape + (3, 3))
+        matrix[0, ..., axis, axis] = 1.0
+        matrix[..., i, i] = c
+        matrix[..., j, j] = c
+        matrix[..., i, j] = -s
+        matrix[..., j, i] = s
+        return matrix
     one = xp.stack([xp.ones_like(angle[0]), xp.zeros_like(angle[0]), xp.zeros_like(angle[0])])
     zero = xp.zeros_like(c)
     entries = [[zero] * 3 for _ in range(3)]
@@ -144,8 +171,14 @@ def angular_velocity(rotation_jet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _axial(matrix: np.ndarray) -> np.ndarray:
     xp = namespace(matrix)
-    return 0.5 * xp.stack([matrix[..., 2, 1] - matrix[..., 1, 2], matrix[..., 0, 2] - matrix[..., 2, 0],
-                           matrix[..., 1, 0] - matrix[..., 0, 1]], axis=-1)
+    if xp is not np:
+        return 0.5 * xp.stack([matrix[..., 2, 1] - matrix[..., 1, 2], matrix[..., 0, 2] - matrix[..., 2, 0],
+                               matrix[..., 1, 0] - matrix[..., 0, 1]], axis=-1)
+    out = np.empty(matrix.shape[:-1])
+    out[..., 0] = matrix[..., 2, 1] - matrix[..., 1, 2]
+    out[..., 1] = matrix[..., 0, 2] - matrix[..., 2, 0]
+    out[..., 2] = matrix[..., 1, 0] - matrix[..., 0, 1]
+    return 0.5 * out
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -153,4 +186,11 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     xp = namespace(a, b)
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return xp.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    first = a1 * b2 - a2 * b1
+    if xp is not np:
+        return xp.stack([first, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    out = np.empty(first.shape + (3,))
+    out[..., 0] = first
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
