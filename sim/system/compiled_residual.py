@@ -11,16 +11,18 @@ to powers of two, so that a sweep, a linearisation and a time march compile a ha
 
 Compilation costs up to a second per shape, most of it tracing the Python source (measured, rigid model: residual
 0.2-0.3 s to trace and lower, 0.04-0.08 s to compile or load; its Jacobians 1.0 s and 0.2 s); it is timed and counted
-separately from the evaluations (``compile_seconds``, ``compilations``) and the XLA code is kept on disk in JAX's
-persistent compilation cache (directory ``$WHIRLFLUTTER_JAX_CACHE``, or
-``$XDG_CACHE_HOME/whirlflutter/jax``, default ``~/.cache/whirlflutter/jax``), so that a second process loads the
-compiled code instead of compiling it again. JAX computes in double precision here (``jax_enable_x64``, set when
+separately from the evaluations (``compile_seconds``, ``compilations``, ``traced``). Both stages are kept on disk
+(directory ``$WHIRLFLUTTER_JAX_CACHE``, or ``$XDG_CACHE_HOME/whirlflutter/jax``, default
+``~/.cache/whirlflutter/jax``): the traced function in JAX's export format (``exported``, keyed by a hash of the
+source, so changed code is traced again) and the XLA code in JAX's persistent compilation cache, so that a second
+process loads both (the Jacobians: 0.3 s instead of 1.3 s). JAX computes in double precision here (``jax_enable_x64``, set when
 this module is imported: the residual's balance of large inertial and aerodynamic terms needs float64).
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import os
 import time
@@ -95,9 +97,11 @@ class CompiledResidual:
 
     def __init__(self, residual, structure):
         self._residual = functools.partial(residual, structure)
+        self._identity = (residual.__module__, residual.__qualname__, repr(structure))
         self._executables: dict[tuple, object] = {}
         self.compile_seconds = 0.0
         self.compilations = 0
+        self.traced = 0  # compilations that traced the Python source (the others loaded its exported form)
 
     def _executable(self, kind: str, packed: PackedData, arguments):
         key = (kind, packed.layout) + tuple(a.shape for a in arguments)
@@ -114,7 +118,13 @@ class CompiledResidual:
             function = evaluate if kind == "residual" else jax.vmap(jax.jacfwd(single, argnums=(2, 3, 4)),
                                                                     in_axes=(None, 0, 0, 0, 0))
             start = time.perf_counter()
-            executable = jax.jit(function).lower(packed.vector, *arguments).compile()
+            identity = self._identity + (kind, str(layout[0]), layout[1], tuple(a.shape for a in arguments))
+            exported, traced = _exported(function, identity, (packed.vector,) + tuple(arguments))
+            self.traced += traced
+            if exported is None:
+                executable = jax.jit(function).lower(packed.vector, *arguments).compile()
+            else:
+                executable = jax.jit(exported.call).lower(packed.vector, *arguments).compile()
             self.compile_seconds += time.perf_counter() - start
             self.compilations += 1
             self._executables[key] = executable
@@ -133,6 +143,56 @@ class CompiledResidual:
         stiffness, damping, mass = self._executable("jacobians", packed, arguments)(packed.vector, *arguments)
         count = len(t)
         return np.asarray(stiffness)[:count], np.asarray(damping)[:count], np.asarray(mass)[:count]
+
+
+def _exported(function, identity: tuple, arguments):
+    """(exported, traced): the exported (traced and lowered) form of ``function`` at ``arguments``' shapes from the
+    disk cache (``exported_directory``), traced and written there first if absent; None where JAX cannot serialize
+    it (no ``flatbuffers``: then the caller traces the function itself). The file name is a hash of the function,
+    its structure, the shapes, the JAX version and the source of ``sim`` and ``ident``, so that changed code is never
+    loaded from an old file; an unreadable file is replaced."""
+    try:
+        from jax import export
+    except ImportError:
+        return None, True
+    key = hashlib.sha256(repr((identity, jax.__version__, _source_fingerprint())).encode()).hexdigest()
+    path = exported_directory() / f"{key}.jax-exported"
+    try:
+        return export.deserialize(bytearray(path.read_bytes())), False
+    except FileNotFoundError:
+        pass
+    except Exception:  # a truncated or foreign file: replaced below  # noqa: BLE001
+        path.unlink(missing_ok=True)
+    try:
+        exported = export.export(jax.jit(function))(*arguments)
+        payload = exported.serialize()
+    except ImportError:  # serialization needs the flatbuffers package
+        return None, True
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial = path.with_suffix(f".{os.getpid()}.partial")
+        partial.write_bytes(payload)
+        os.replace(partial, path)
+    except OSError:  # a read-only cache directory: used in this process only
+        pass
+    return exported, True
+
+
+def exported_directory() -> Path:
+    """Where the exported (traced) residual functions are kept: ``exported`` in the compilation cache directory."""
+    return compilation_cache_directory() / "exported"
+
+
+@functools.lru_cache(maxsize=1)
+def _source_fingerprint() -> str:
+    """SHA-256 of the Python source of ``sim`` and ``ident`` (the code an exported function was traced from)."""
+    root = Path(__file__).resolve().parents[2]
+    digest = hashlib.sha256()
+    for package in ("sim", "ident"):
+        for path in sorted((root / package).rglob("*.py")):
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
 
 
 def _padded(t, q, qd, qdd) -> tuple[np.ndarray, ...]:

@@ -154,3 +154,26 @@ def test_exact_jacobians_detect_a_wrong_derivative(parameters):
     wrong = model.with_operating_point(OperatingPoint(0.5, 0.3, 0.4)).jacobians(t, q, qd, qdd)[0]
     right = difference_jacobians(model.residual, t, q, qd, qdd)[0]
     assert np.max(np.abs(wrong - right) / np.max(np.abs(right), axis=2, keepdims=True)) > 1e-3
+
+
+def test_the_traced_function_is_kept_on_disk_and_gives_the_same_numbers(parameters, tmp_path, monkeypatch):
+    """A fresh compiled residual traces the source and writes its exported form; another one (a new process, in
+    effect) loads it without tracing and gives the same numbers bit for bit, equal to the NumPy evaluation to
+    rounding; a corrupted file is replaced, not used."""
+    from sim.system.compiled_residual import CompiledResidual, exported_directory
+
+    monkeypatch.setenv("WHIRLFLUTTER_JAX_CACHE", str(tmp_path))
+    model = build_model(parameters, "rigid").with_operating_point(OPERATING_POINT)
+    t, q, qd, qdd = random_states(model, seed=17, count=2)
+    first = CompiledResidual(rigid_residual, model.residual_structure)
+    values = first.evaluate(model._packed_data, t, q, qd, qdd)
+    files = sorted(exported_directory().glob("*.jax-exported"))
+    assert first.traced == 1 and len(files) == 1
+    second = CompiledResidual(rigid_residual, model.residual_structure)
+    assert np.array_equal(second.evaluate(model._packed_data, t, q, qd, qdd), values)
+    assert second.traced == 0 and second.compilations == 1
+    assert _row_scaled_difference(values, model.numpy_residual(t, q, qd, qdd)) < 1e-12
+    files[0].write_bytes(b"not an exported function")
+    third = CompiledResidual(rigid_residual, model.residual_structure)
+    assert np.array_equal(third.evaluate(model._packed_data, t, q, qd, qdd), values)
+    assert third.traced == 1 and files[0].read_bytes() != b"not an exported function"
