@@ -331,9 +331,6 @@ class RigidBladeModel:
     def _kinematics(self, t, q, qd, qdd) -> "_Kinematics":
         return _kinematics(self._structure, self.residual_data, t, q, qd, qdd)
 
-    def _aerodynamic_forces(self, kin) -> tuple[np.ndarray, np.ndarray]:
-        return _aerodynamic_forces(self.residual_data, kin)
-
     @property
     def residual_data(self) -> "RigidResidualData":
         """The numbers the residual reads at this operating point (``rigid_residual``)."""
