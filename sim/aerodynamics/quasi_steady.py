@@ -16,7 +16,14 @@ with a_z the normal acceleration of the section (pitch axis at mid-chord) and om
 Mach correction: Prandtl-Glauert on the lift slope with M = U / speed of sound held at ``mach_limit`` above it.
 Stall is not modelled (paper).
 
-Sections with a torsion degree of freedom (``section_loads_about_elastic_axis``, elastic-blade model): the section
+Two theories with the interface of ``sim.aerodynamics.section_kinematics`` (``section_loads(SectionKinematics)``):
+
+``QuasiSteadyStrip`` (the rigid-blade comparison model of Refs. 21-22): the circulatory loads above from the air
+velocity at the reference axis, the non-circulatory normal force with the inertial normal acceleration and pitch rate;
+no pitching moment (rigid blades have no torsion). At a coned steady state it carries a small steady apparent-mass
+load (tests/sim/test_rotor_thrust_bemt.py, xfail), left as calibrated.
+
+``QuasiSteadyThinAerofoil`` (sections with a torsion degree of freedom, the elastic-blade model): the section
 velocities are those of the elastic axis (e.a.), the aerodynamic centre (quarter chord) lies a distance e ahead of it
 and the pitch axis is the e.a., at a b from mid-chord (a = (e - c/4) / b, positive aft). Quasi-steady thin-aerofoil
 theory (Theodorsen's function C = 1; Bisplinghoff, Ashley & Halfman, Aeroelasticity, 5-6; Johnson, Helicopter Theory
@@ -27,8 +34,6 @@ theory (Theodorsen's function C = 1; Bisplinghoff, Ashley & Halfman, Aeroelastic
                      M_nc = pi rho b^2 (b a hddot - U b (1/2 - a) alphadot - b^2 (1/8 + a^2) alphaddot)
                      with hddot and alphadot taken in the blade frame (relative to the air, which is steady there in
                      steady rotation), so that a coned or bent blade in steady rotation carries no apparent-mass load.
-The rigid-blade model keeps ``airloads`` (inertial normal acceleration and pitch rate): at a coned steady state it
-carries a small steady apparent-mass load (tests/sim/test_rotor_thrust_bemt.py, xfail), left as calibrated.
 """
 
 from __future__ import annotations
@@ -37,13 +42,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.aerodynamics.section_kinematics import SectionKinematics, SectionLoads
 from sim.system.jets import namespace
 from sim.parameters import MachCorrection
 
 
 @dataclass(frozen=True)
 class SectionAerodynamics:
-    """Constant section data: density [kg/m^3], chord [m], lift slope [1/rad], c_d0, compressibility."""
+    """Constant section data shared by the quasi-steady theories: density [kg/m^3], chord [m], lift slope [1/rad],
+    c_d0, compressibility."""
 
     density: float
     chord: float
@@ -61,19 +68,6 @@ class SectionAerodynamics:
         mach = xp.minimum(speed / self.speed_of_sound, self.mach_limit)
         return 1.0 / xp.sqrt(1.0 - mach * mach)
 
-    def airloads(
-        self,
-        chordwise_air_velocity: np.ndarray,
-        normal_air_velocity: np.ndarray,
-        normal_acceleration: np.ndarray,
-        pitch_rate: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Chordwise and normal force per unit span [N/m] in the section frame (see module docstring)."""
-        speed, force_y, force_z = self._circulatory(chordwise_air_velocity, normal_air_velocity)
-        semichord = 0.5 * self.chord
-        force_z = force_z + np.pi * self.density * semichord**2 * (speed * pitch_rate - normal_acceleration)
-        return force_y, force_z
-
     def _circulatory(self, w_y: np.ndarray, w_z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Speed U and the circulatory chordwise and normal forces per unit span (lift and drag, module docstring)."""
         xp = namespace(w_y, w_z)
@@ -86,32 +80,40 @@ class SectionAerodynamics:
         force_z = half_rho_u_c * (-lift_coefficient * w_y + self.drag_coefficient * w_z)
         return speed, force_y, force_z
 
-    def section_loads_about_elastic_axis(
-        self,
-        chordwise_air_velocity: np.ndarray,
-        normal_air_velocity: np.ndarray,
-        normal_acceleration: np.ndarray,
-        pitch_rate: np.ndarray,
-        relative_pitch_rate: np.ndarray,
-        relative_pitch_acceleration: np.ndarray,
-        aerodynamic_centre_forward_of_elastic_axis: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Chordwise and normal force per unit span [N/m] and pitching moment about the elastic axis [N m/m, nose up]
-        of a section whose velocities are given at its elastic axis (module docstring). ``pitch_rate`` is the inertial
-        rate of the section about its axis (it moves the three-quarter chord point); the non-circulatory terms take
-        the plunge acceleration relative to the air (``normal_acceleration``) and the pitch rate and acceleration
-        ``relative_pitch_*`` in a frame in which the relative air velocity is steady in steady rotation (the blade
-        frame), so that a coned or bent blade in steady rotation carries no apparent-mass load."""
-        offset = aerodynamic_centre_forward_of_elastic_axis
+
+@dataclass(frozen=True)
+class QuasiSteadyStrip(SectionAerodynamics):
+    """Lift and drag at the reference axis, apparent mass with the inertial normal acceleration and pitch rate, no
+    pitching moment (module docstring; the rigid-blade model's theory)."""
+
+    def section_loads(self, section: SectionKinematics) -> SectionLoads:
+        speed, force_y, force_z = self._circulatory(section.chordwise_air_velocity, section.normal_air_velocity)
         semichord = 0.5 * self.chord
-        three_quarter_chord = normal_air_velocity + (semichord - offset) * pitch_rate
-        speed, force_y, circulatory_z = self._circulatory(chordwise_air_velocity, three_quarter_chord)
+        force_z = force_z + np.pi * self.density * semichord**2 * (
+            speed * section.pitch_rate - section.normal_acceleration)
+        return SectionLoads(force_y, force_z, None)
+
+
+@dataclass(frozen=True)
+class QuasiSteadyThinAerofoil(SectionAerodynamics):
+    """Quasi-steady thin-aerofoil theory about the elastic axis (module docstring; the elastic-blade model's theory).
+
+    ``pitch_rate`` (inertial) moves the three-quarter chord point; the non-circulatory terms take the plunge
+    acceleration relative to the air and the pitch rate and acceleration relative to the blade frame, in which the
+    relative air velocity is steady in steady rotation, so that a coned or bent blade in steady rotation carries no
+    apparent-mass load."""
+
+    def section_loads(self, section: SectionKinematics) -> SectionLoads:
+        offset = section.aerodynamic_centre_forward_of_axis
+        semichord = 0.5 * self.chord
+        three_quarter_chord = section.normal_air_velocity + (semichord - offset) * section.pitch_rate
+        speed, force_y, circulatory_z = self._circulatory(section.chordwise_air_velocity, three_quarter_chord)
         a = (offset - 0.25 * self.chord) / semichord  # pitch axis aft of mid-chord in semichords
         apparent = np.pi * self.density * semichord**2
-        plunge_acceleration = -normal_acceleration
-        rate, acceleration = relative_pitch_rate, relative_pitch_acceleration
+        plunge_acceleration = -section.normal_acceleration_relative_to_air
+        rate, acceleration = section.pitch_rate_relative_to_blade, section.pitch_acceleration_relative_to_blade
         force_z = circulatory_z + apparent * (plunge_acceleration + speed * rate - semichord * a * acceleration)
         moment = offset * circulatory_z + apparent * semichord * (
             a * plunge_acceleration - speed * (0.5 - a) * rate - semichord * (0.125 + a * a) * acceleration
         )
-        return force_y, force_z, moment
+        return SectionLoads(force_y, force_z, moment)

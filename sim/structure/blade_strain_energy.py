@@ -9,6 +9,7 @@ import numpy as np
 
 from sim.structure.blade_fe_sampling import BladeQuadrature, sample_fields
 from sim.structure.rotating_beam import RotatingBeamModel
+from sim.system.jets import namespace
 
 
 def bending_torsion_coupling(coordinates: np.ndarray, lag_curvature: np.ndarray, flap_curvature: np.ndarray,
@@ -24,7 +25,8 @@ def bending_torsion_coupling(coordinates: np.ndarray, lag_curvature: np.ndarray,
     M_v, M_w the bending-moment increments of the changed stiffnesses (the classical (EI_lag - EI_flap) terms of the
     torsion equation). ``coordinates`` (..., D) with the shapes (C, D) of v'', w'', phi at the coupling points of
     ``quadrature`` (D = modal coordinates or FE DOFs) and the structural pitch there (C,). Returns DeltaU (...) and
-    the forces (..., D)."""
+    the forces (..., D). NumPy or JAX arrays; ``quadrature`` needs the coupling points' weight and stiffnesses only."""
+    xp = namespace(coordinates, pitch)
     lag = coordinates @ lag_curvature.T  # v'' (..., C)
     flap = coordinates @ flap_curvature.T
     phi = coordinates @ torsion.T
@@ -32,7 +34,7 @@ def bending_torsion_coupling(coordinates: np.ndarray, lag_curvature: np.ndarray,
     difference = lag_stiffness - flap_stiffness
 
     def stiffnesses(angle):
-        cos, sin = np.cos(angle), np.sin(angle)
+        cos, sin = xp.cos(angle), xp.sin(angle)
         return (lag_stiffness * cos**2 + flap_stiffness * sin**2, flap_stiffness * cos**2 + lag_stiffness * sin**2,
                 difference * sin * cos)
 
@@ -41,11 +43,11 @@ def bending_torsion_coupling(coordinates: np.ndarray, lag_curvature: np.ndarray,
     vv0, ww0, vw0 = stiffnesses(pitch)
     d_vv, d_ww, d_vw = vv - vv0, ww - ww0, vw - vw0
     weight = quadrature.coupling_weight
-    energy = 0.5 * np.sum((d_vv * lag**2 + 2.0 * d_vw * lag * flap + d_ww * flap**2) * weight, axis=-1)
+    energy = 0.5 * xp.sum((d_vv * lag**2 + 2.0 * d_vw * lag * flap + d_ww * flap**2) * weight, axis=-1)
     moment_lag = (d_vv * lag + d_vw * flap) * weight
     moment_flap = (d_vw * lag + d_ww * flap) * weight
-    torsion_moment = difference * (0.5 * np.sin(2.0 * deformed) * (flap**2 - lag**2)
-                                   + np.cos(2.0 * deformed) * lag * flap) * weight
+    torsion_moment = difference * (0.5 * xp.sin(2.0 * deformed) * (flap**2 - lag**2)
+                                   + xp.cos(2.0 * deformed) * lag * flap) * weight
     forces = moment_lag @ lag_curvature + moment_flap @ flap_curvature + torsion_moment @ torsion
     return energy, forces
 
@@ -62,11 +64,12 @@ def tension_centre_energy(coordinates: np.ndarray, lag_curvature: np.ndarray, fl
     (the T e_A terms of Hodges & Dowell). ``coordinates`` (..., D) with the shapes (P, D) of v'', w'', phi at the
     quadrature points, the structural pitch there (P,) and ``tension_moment`` T e_A dx (P,); returns U_A (...) and
     the forces (..., D)."""
+    xp = namespace(coordinates, pitch)
     lag = coordinates @ lag_curvature.T
     flap = coordinates @ flap_curvature.T
     deformed = pitch + coordinates @ torsion.T
-    cos, sin = np.cos(deformed), np.sin(deformed)
-    energy = -np.sum(tension_moment * (lag * cos + flap * sin), axis=-1)
+    cos, sin = xp.cos(deformed), xp.sin(deformed)
+    energy = -xp.sum(tension_moment * (lag * cos + flap * sin), axis=-1)
     forces = -((tension_moment * cos) @ lag_curvature + (tension_moment * sin) @ flap_curvature
                + (tension_moment * (flap * cos - lag * sin)) @ torsion)
     return energy, forces

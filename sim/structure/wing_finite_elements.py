@@ -70,6 +70,7 @@ from scipy.optimize import linear_sum_assignment
 from sim.errors import WhirlflutterError
 from sim.solvers.mode_labels import _WING_DOF_LABEL, LABEL_NAMES, LabelGroup
 from sim.parameters import WingParameters
+from sim.aerodynamics.quasi_steady import SectionAerodynamics
 from sim.system.system_parts import section_aerodynamics
 from sim.structure.wing import (
     AXIAL_FROM_TIP,
@@ -224,7 +225,7 @@ class WingMatrices:
 def _aerodynamic_state(model) -> tuple[float, float, float]:
     parameters = model.parameters
     speed = 0.0 if model.vacuum else float(model.flight_speed)
-    compressibility = float(section_aerodynamics(parameters).compressibility_factor(np.array(speed)))
+    compressibility = float(section_aerodynamics(parameters, SectionAerodynamics).compressibility_factor(np.array(speed)))
     return speed, parameters.air_density, compressibility
 
 

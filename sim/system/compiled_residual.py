@@ -23,17 +23,17 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import inspect
 import math
 import os
 import time
-from dataclasses import fields
+from dataclasses import fields, is_dataclass
 from pathlib import Path
 
 import numpy as np
 
 import jax
 
-from sim.aerodynamics.quasi_steady import SectionAerodynamics
 
 jax.config.update("jax_enable_x64", True)
 
@@ -54,11 +54,22 @@ jax.config.update("jax_compilation_cache_dir", str(compilation_cache_directory()
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
 jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
 
-jax.tree_util.register_dataclass(
-    SectionAerodynamics,
-    data_fields=[f.name for f in fields(SectionAerodynamics) if f.name != "mach_correction"],
-    meta_fields=["mach_correction"],
-)
+_PYTREE_DATACLASSES: set[type] = set()
+"""The dataclasses in residual data known to JAX as pytrees (JAX's own registry is per process, so is this)."""
+
+
+def _register_dataclasses(data) -> None:
+    """Make the frozen dataclasses among the fields of ``data`` (a NamedTuple: the section theory of
+    ``sim.aerodynamics``, whichever class it is) pytrees: their numbers are data, anything else (an enum) is static."""
+    for value in data:
+        kind = type(value)
+        if not is_dataclass(value) or kind in _PYTREE_DATACLASSES:
+            continue
+        numbers = [f.name for f in fields(kind)
+                   if isinstance(getattr(value, f.name), (float, int, np.ndarray)) and not isinstance(getattr(value, f.name), bool)]
+        jax.tree_util.register_dataclass(kind, data_fields=numbers,
+                                         meta_fields=[f.name for f in fields(kind) if f.name not in numbers])
+        _PYTREE_DATACLASSES.add(kind)
 
 
 def padded_batch(batch: int) -> int:
@@ -71,10 +82,27 @@ class PackedData:
     one argument to transfer per call instead of a few dozen."""
 
     def __init__(self, data):
+        _register_dataclasses(data)
+        self.classes = tuple(_class_fingerprint(type(value)) for value in data if is_dataclass(value))
         leaves, treedef = jax.tree_util.tree_flatten(data)
         arrays = [np.asarray(leaf, dtype=float) for leaf in leaves]
         self.layout = (treedef, tuple(a.shape for a in arrays))
         self.vector = np.concatenate([a.ravel() for a in arrays]) if arrays else np.zeros(0)
+
+
+@functools.lru_cache(maxsize=None)
+def _class_fingerprint(kind: type) -> tuple:
+    """The qualified names of ``kind`` and its bases and a SHA-256 of their source: a section theory may be defined
+    outside ``sim`` (whose source the exported functions' key holds already), and two classes of one name differ.
+    None for the digest where a class has no source file (an interactive definition): then nothing is kept on disk."""
+    names, digest = [], hashlib.sha256()
+    for base in kind.__mro__[:-1]:
+        names.append(f"{base.__module__}.{base.__qualname__}")
+        try:
+            digest.update(inspect.getsource(base).encode())
+        except (OSError, TypeError):
+            return tuple(names), None
+    return tuple(names), digest.hexdigest()
 
 
 def _unpacked(layout, vector):
@@ -95,9 +123,16 @@ class CompiledResidual:
     cache), apart from the evaluations.
     """
 
-    def __init__(self, residual, structure):
+    def __init__(self, residual, structure, batch_sizes: tuple[int, ...] | None = None, reverse_mode: bool = False):
+        """``batch_sizes``: the batch sizes compiled (a batch is padded to the next one, a larger batch is evaluated
+        in chunks of the largest); None: every power of two. A residual that is slow to compile names a few.
+        ``reverse_mode``: the Jacobians by reverse-mode differentiation (n output cotangents) instead of forward
+        mode (3 n input tangents): the cheaper where the residual holds large contractions (the elastic blade's
+        modal integrals: 1.6 against 3.3 ms per state, measured)."""
         self._residual = functools.partial(residual, structure)
-        self._identity = (residual.__module__, residual.__qualname__, repr(structure))
+        self._batch_sizes = None if batch_sizes is None else tuple(sorted(batch_sizes))
+        self._differentiate = jax.jacrev if reverse_mode else jax.jacfwd
+        self._identity = (residual.__module__, residual.__qualname__, repr(structure), reverse_mode)
         self._executables: dict[tuple, object] = {}
         self.compile_seconds = 0.0
         self.compilations = 0
@@ -115,11 +150,15 @@ class CompiledResidual:
             def single(vector, t, q, qd, qdd):
                 return evaluate(vector, t[None], q[None], qd[None], qdd[None])[0]
 
-            function = evaluate if kind == "residual" else jax.vmap(jax.jacfwd(single, argnums=(2, 3, 4)),
+            function = evaluate if kind == "residual" else jax.vmap(self._differentiate(single, argnums=(2, 3, 4)),
                                                                     in_axes=(None, 0, 0, 0, 0))
             start = time.perf_counter()
-            identity = self._identity + (kind, str(layout[0]), layout[1], tuple(a.shape for a in arguments))
-            exported, traced = _exported(function, identity, (packed.vector,) + tuple(arguments))
+            identity = self._identity + (kind, str(layout[0]), layout[1], packed.classes,
+                                         tuple(a.shape for a in arguments))
+            if all(digest is not None for _, digest in packed.classes):
+                exported, traced = _exported(function, identity, (packed.vector,) + tuple(arguments))
+            else:
+                exported, traced = None, True
             self.traced += traced
             if exported is None:
                 executable = jax.jit(function).lower(packed.vector, *arguments).compile()
@@ -133,13 +172,32 @@ class CompiledResidual:
     def evaluate(self, packed: PackedData, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
                  qdd: np.ndarray) -> np.ndarray:
         """R at (B,) times and (B, n) states (NumPy in, NumPy out)."""
-        arguments = _padded(t, q, qd, qdd)
+        return np.concatenate([self._evaluate_chunk(packed, *chunk) for chunk in self._chunks(t, q, qd, qdd)])
+
+    def _evaluate_chunk(self, packed, t, q, qd, qdd):
+        arguments = _padded(t, q, qd, qdd, self._padded_size(len(t)))
         values = self._executable("residual", packed, arguments)(packed.vector, *arguments)
         return np.asarray(values)[: len(t)]
 
+    def _padded_size(self, batch: int) -> int:
+        if self._batch_sizes is None:
+            return padded_batch(batch)
+        return next(size for size in self._batch_sizes if size >= batch)
+
+    def _chunks(self, t, q, qd, qdd):
+        """The rows in chunks of at most the largest compiled batch size."""
+        if self._batch_sizes is None or len(t) <= self._batch_sizes[-1]:
+            return [(t, q, qd, qdd)]
+        size = self._batch_sizes[-1]
+        return [(t[i:i + size], q[i:i + size], qd[i:i + size], qdd[i:i + size]) for i in range(0, len(t), size)]
+
     def jacobians(self, packed: PackedData, t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray):
         """(K, C, M), each (B, n, n): dR/dq, dR/dqdot, dR/dqddot at (B,) times and (B, n) states."""
-        arguments = _padded(t, q, qd, qdd)
+        parts = [self._jacobians_chunk(packed, *chunk) for chunk in self._chunks(t, q, qd, qdd)]
+        return tuple(np.concatenate([part[i] for part in parts]) for i in range(3))
+
+    def _jacobians_chunk(self, packed, t, q, qd, qdd):
+        arguments = _padded(t, q, qd, qdd, self._padded_size(len(t)))
         stiffness, damping, mass = self._executable("jacobians", packed, arguments)(packed.vector, *arguments)
         count = len(t)
         return np.asarray(stiffness)[:count], np.asarray(damping)[:count], np.asarray(mass)[:count]
@@ -195,10 +253,9 @@ def _source_fingerprint() -> str:
     return digest.hexdigest()
 
 
-def _padded(t, q, qd, qdd) -> tuple[np.ndarray, ...]:
+def _padded(t, q, qd, qdd, size: int) -> tuple[np.ndarray, ...]:
     """The rows padded to the compiled batch size with copies of the first (their results are discarded)."""
     batch = len(t)
-    size = padded_batch(batch)
     if size == batch:
         return t, q, qd, qdd
     rows = np.concatenate([np.arange(batch), np.zeros(size - batch, dtype=int)])
@@ -206,6 +263,8 @@ def _padded(t, q, qd, qdd) -> tuple[np.ndarray, ...]:
 
 
 @functools.lru_cache(maxsize=None)
-def compiled_residual(residual, structure) -> CompiledResidual:
-    """The compiled form of ``residual`` for ``structure`` (built once per process and structure)."""
-    return CompiledResidual(residual, structure)
+def compiled_residual(residual, structure, batch_sizes: tuple[int, ...] | None = None,
+                      reverse_mode: bool = False) -> CompiledResidual:
+    """The compiled form of ``residual`` for ``structure`` (built once per process and structure;
+    ``CompiledResidual`` for ``batch_sizes`` and ``reverse_mode``)."""
+    return CompiledResidual(residual, structure, batch_sizes, reverse_mode)

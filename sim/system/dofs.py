@@ -7,8 +7,9 @@ Order (both blade models):
    ``zeta_h`` (yaw, nose left) [rad];
 2. ``rotor_azimuth``: the rotor azimuth perturbation psi_s [rad] (the rotor is free: windmill, paper III.B), so the
    azimuth of blade m is psi_m = Omega t + psi_s + 2 pi (m - 1) / N_b;
-3. the hub flap coordinates: ``teeter`` beta_T and ``coning`` beta_0 for a teetering hub (blade m flaps by
-   beta_0 + (-1)^m beta_T, paper eq 2), or ``flap_m`` per blade for a hingeless hub;
+3. the hub's own coordinates (``sim.system.hubs``): ``teeter`` beta_T for a teetering hub, none for a hingeless one;
+   then the rigid blades' flap hinges: ``coning`` beta_0 with a teeter (blade m flaps by beta_0 + (-1)^m beta_T,
+   paper eq 2), else ``flap_m`` per blade;
 4. per blade, its structural coordinates: rigid model ``lag_m`` [rad]; elastic model: blade modes;
 5. with the wing in N finite elements instead of condensed to its tip (``sim.structure.wing_finite_elements``): the six
    coordinates of each internal wing node k = 1 ... N - 1 from root to tip, ordered and signed like the tip's:
@@ -99,12 +100,14 @@ def with_wing_nodes(layout: DofLayout, element_count: int | None) -> DofLayout:
     return DofLayout(layout.dofs + tuple(nodes))
 
 
-def rigid_blade_layout(blade_count: int, teetering: bool) -> DofLayout:
-    """Coordinates of the rigid-blade model (see module docstring for the order)."""
+def rigid_blade_layout(blade_count: int, hub_coordinates: tuple[Dof, ...]) -> DofLayout:
+    """Coordinates of the rigid-blade model (module docstring for the order): after the hub's coordinates
+    (``sim.system.hubs``) the blade flap hinges, one collective ``coning`` where the hub's teeter already is the
+    differential flap of the two blades, else ``flap_m`` per blade, then ``lag_m`` per blade."""
     dofs = list(WING_TIP_DOFS)
     dofs.append(Dof("rotor_azimuth", r"$\psi_s$", "rad", DofKind.ROTOR_AZIMUTH))
-    if teetering:
-        dofs.append(Dof("teeter", r"$\beta_T$", "rad", DofKind.TEETER))
+    dofs.extend(hub_coordinates)
+    if any(dof.kind is DofKind.TEETER for dof in hub_coordinates):
         dofs.append(Dof("coning", r"$\beta_0$", "rad", DofKind.CONING))
     else:
         dofs.extend(Dof(f"flap_{m}", rf"$\beta_{m}$", "rad", DofKind.BLADE_FLAP, m) for m in range(1, blade_count + 1))
@@ -112,12 +115,13 @@ def rigid_blade_layout(blade_count: int, teetering: bool) -> DofLayout:
     return DofLayout(tuple(dofs))
 
 
-def elastic_blade_layout(blade_count: int, mode_count: int) -> DofLayout:
-    """Coordinates of the elastic-blade model (teetering hub): wing tip, rotor azimuth, teeter, then per blade m its
-    ``mode_count`` modal coordinates ``mode_<k>_<m>`` (mass-normalised blade modes, unit kg^(1/2) m)."""
+def elastic_blade_layout(blade_count: int, hub_coordinates: tuple[Dof, ...], mode_count: int) -> DofLayout:
+    """Coordinates of the elastic-blade model: wing tip, rotor azimuth, the hub's coordinates (``sim.system.hubs``:
+    ``teeter`` for a teetering hub, none for a hingeless one), then per blade m its ``mode_count`` modal coordinates
+    ``mode_<k>_<m>`` (mass-normalised blade modes, unit kg^(1/2) m)."""
     dofs = list(WING_TIP_DOFS)
     dofs.append(Dof("rotor_azimuth", r"$\psi_s$", "rad", DofKind.ROTOR_AZIMUTH))
-    dofs.append(Dof("teeter", r"$\beta_T$", "rad", DofKind.TEETER))
+    dofs.extend(hub_coordinates)
     for m in range(1, blade_count + 1):
         dofs.extend(
             Dof(f"mode_{k}_{m}", rf"$\eta_{{{k},{m}}}$", "kg^(1/2) m", DofKind.BLADE_MODE, m)

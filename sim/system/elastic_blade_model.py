@@ -1,8 +1,10 @@
-"""The elastic-blade model (paper II.C): two-bladed teetering rotor of elastic blades on the pylon and wing, as one
-nonlinear residual with the contract of every model, ``sim.system.models.ProprotorModel``.
+"""The elastic-blade model (paper II.C): a rotor of elastic blades on its hub, the pylon and the wing, as one
+nonlinear residual with the contract of every model, ``sim.system.models.ProprotorModel``. The paper's rotor is the
+two-bladed teetering one; the hub is a component (``sim.system.hubs``), so the same blades sit on a hingeless hub with
+any number of blades.
 
-Coordinates (``sim.system.dofs.elastic_blade_layout``): the six wing-tip DOFs, ``rotor_azimuth``, ``teeter`` beta_T, then
-per blade m its modal coordinates ``mode_<k>_<m>`` eta_k (k = 1 .. mode_count).
+Coordinates (``sim.system.dofs.elastic_blade_layout``): the six wing-tip DOFs, ``rotor_azimuth``, the hub's (``teeter``
+beta_T), then per blade m its modal coordinates ``mode_<k>_<m>`` eta_k (k = 1 .. mode_count).
 
 Blade structure. Each blade is the 15-DOF rotating-beam FE of ``sim.structure.rotating_beam`` (section table in the XV-15 deck
 format with the section data of ``elastic_blade``, ``xv15_section_properties``, ``xv15_blade_mesh``: clamped at the
@@ -30,12 +32,13 @@ integrates m H_i H_j exactly, as the FE mass matrix does): r = r_hub + C_B(psi_m
 (v, w) = sum_k (Phi_v,k, Phi_w,k)(x) eta_k, with C_B the hub rotating frame turned by precone + beta_G about -y,
 beta_G(m) = beta_T (-1)^m (eq 21). Hub motion, rotation, centrifugal softening -m Omega^2 v and Coriolis come out
 of the jets of r. Partial velocities: dr/d eta_k = C_B (0, Phi_v,k, Phi_w,k); teeter: (-1)^m (-y_R) x (r - r_hub);
-rotor azimuth: z_H x (r - r_hub); wing tip: the joint-axis formulas of ``sim.system.system_parts``. Q_i = sum m dx
+rotor azimuth: z_H x (r - r_hub); wing tip: the joint-axis formulas of ``sim.system.system_parts``; the resultants are
+turned into generalised forces by ``sim.system.rotor_kinematics.resultant_generalized_forces``. Q_i = sum m dx
 (dr/dq_i) . rddot; the section torsional inertia enters as the linear modal mass Phi^T M_phi Phi (its coupling to the
 hub's angular acceleration is neglected). Teeter spring and damper of eq 39 as in the rigid model (I_b = int m x^2 dx
 of the elastic blade about the rotor centre); pitch-flap coupling theta += k_beta beta_G (eq 36).
 
-Aerodynamics: ``SectionAerodynamics.section_loads_about_elastic_axis`` at the rigid model's stations (Gauss points
+Aerodynamics: ``QuasiSteadyThinAerofoil`` (or another theory, ``aerodynamic_theory``) at the rigid model's stations (Gauss points
 from the root cut-out); section pitch theta_0.75 + twist(r) - twist(0.75 R) + k_beta beta_G + phi(x); the air velocity
 relative to the elastic axis is resolved in the deformed section frame, the chord and normal rows of the paper's
 T_dc (eq 8, second order in the slopes, exact in the pitch); the pitch rate and acceleration are those of the blade
@@ -81,7 +84,8 @@ beta1; first lag mode: zeta0, zeta1; the higher modes: eta0, eta1).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import functools
+from dataclasses import replace
 
 import numpy as np
 
@@ -96,12 +100,11 @@ from sim.structure.blade_fe_sampling import (
     sample_fields,
 )
 from sim.structure.blade_modal_basis import BladeModalBasis
-from sim.structure.blade_strain_energy import bending_torsion_coupling, tension_centre_energy
 from sim.caveats import Caveat
 from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout, with_wing_nodes
 from sim.errors import WhirlflutterError
-from sim.system.finite_differences import difference_jacobians
-from sim.system.frames import hub_rotating
+from sim.aerodynamics.quasi_steady import QuasiSteadyThinAerofoil, SectionAerodynamics
+from sim.system.hubs import Hub, build_hub
 from sim.parameters import HubType, SystemParameters
 from sim.system.rigid_blade_model import (
     OperatingPoint,
@@ -113,37 +116,36 @@ from sim.structure.rotating_beam import (
     pitch_bearing_radius,
     xv15_section_properties,
 )
+from sim.system.elastic_residual import (
+    ElasticKinematics,
+    ElasticResidualData,
+    ElasticResidualStructure,
+    elastic_residual,
+    elastic_rotor_loads,
+    foreshortening_inertial_loads,
+    generalized_point_forces,
+    kinematics,
+    mass_centre_offsets,
+    nonlinear_strain_energy,
+    positions,
+)
 from sim.system.system_parts import (
     LayoutIndices,
     aerodynamic_stations,
     mach_limit_caveat,
-    rigid_body_rotation_forces,
     section_aerodynamics,
-    teeter_spring,
     wing_line,
     wing_planform,
     wing_parts,
-    wing_tip_motion,
 )
 from sim.structure.wing_finite_elements import WingElementTerms
 
+COMPILED_BATCH_SIZES = (1, 8, 16)
+"""Batch sizes the elastic residual is compiled for (about 4 s for the residual and 15 s for its Jacobians each, on a
+2-core machine, once per machine and code version): one state (trim, time march) and the azimuth samples of one blade
+passage (the linearisation's 8 of 16, or 16); larger batches are evaluated in chunks of 16."""
 DEFAULT_MODE_COUNT = 5  # paper IV: five modes, three mainly flap-lag and two mainly torsion
 DEFAULT_TORSION_MODE_COUNT = 2
-
-
-def deformed_section_axes(cos: np.ndarray, sin: np.ndarray, lag_slope: np.ndarray, flap_slope: np.ndarray
-                          ) -> tuple[np.ndarray, np.ndarray]:
-    """Chord (eta) and normal (zeta) axes of the deformed section in blade-frame components (..., 3): the second and
-    third rows of the paper's T_dc (eq 8, second order in the slopes v', w'), with C, S = ``cos``, ``sin`` of the
-    total pitch th,
-        eta  = (-v' C - w' S,  C (1 - v'^2/2) - v' w' S,  S (1 - w'^2/2)),
-        zeta = ( v' S - w' C, -S (1 - v'^2/2) - v' w' C,  C (1 - w'^2/2)) = d eta / d th."""
-    v1, w1 = lag_slope, flap_slope
-    chord = np.stack([-v1 * cos - w1 * sin, cos * (1.0 - 0.5 * v1 * v1) - v1 * w1 * sin,
-                      sin * (1.0 - 0.5 * w1 * w1)], axis=-1)
-    normal = np.stack([v1 * sin - w1 * cos, -sin * (1.0 - 0.5 * v1 * v1) - v1 * w1 * cos,
-                       cos * (1.0 - 0.5 * w1 * w1)], axis=-1)
-    return chord, normal
 
 
 def _same_blade_structure(first: SystemParameters, second: SystemParameters) -> bool:
@@ -160,16 +162,11 @@ def _same_blade_structure(first: SystemParameters, second: SystemParameters) -> 
             and all(np.array_equal(getattr(a, name), getattr(b, name)) for name in names))
 
 
-def quadratic_batch(matrices: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a^T M b for batches of matrices (B, Nb, K, K) and vectors (B, Nb, K) -> (B, Nb, 1)."""
-    return np.einsum("bmk,bmkl,bml->bm", a, matrices, b)[..., None]
-
-
 class _SharedData:
     """Everything that does not depend on the operating point or on the blade modes."""
 
     def __init__(self, parameters: SystemParameters, layout: DofLayout, mode_count: int, torsion_mode_count: int,
-                 element_count: int, wing_element_count: int | None):
+                 element_count: int, wing_element_count: int | None, aerodynamic_theory: type[SectionAerodynamics]):
         rotor = parameters.rotor
         if not 0 <= torsion_mode_count <= mode_count or mode_count < 1:
             raise WhirlflutterError(f"blade modes: {mode_count} in all with {torsion_mode_count} torsion modes is not "
@@ -178,15 +175,13 @@ class _SharedData:
         self.torsion_mode_count = torsion_mode_count
         self.element_count = element_count
         self.layout_indices = LayoutIndices.of(layout)
-        self.teeter_index = layout.index("teeter")
         nb = rotor.blade_count
         self.mode_indices = np.array(
             [[layout.index(f"mode_{k}_{m}") for k in range(1, mode_count + 1)] for m in range(1, nb + 1)]
         )
-        self.teeter_sign = np.array([(-1.0) ** m for m in range(1, nb + 1)])  # beta_G(m) = beta_T (-1)^m
         n = layout.count
-        self.flap_map = np.zeros((nb, n))  # rigid flap angle of each blade frame (without precone)
-        self.flap_map[:, self.teeter_index] = self.teeter_sign
+        self.hub = build_hub(rotor)
+        self.flap_map = self.hub.root_flap_map(layout)  # root flap angle beta_G of each blade frame (without precone)
         # mass points: Gauss points on the parts of every element between deck stations and the pitch bearing
         beam = blade_beam(parameters, 0.0, element_count)
         section = xv15_section_properties(parameters)
@@ -227,12 +222,11 @@ class _SharedData:
             section.interpolate("pretwist", points).ravel(),
             (self.point_radius >= pitch_bearing_radius(parameters)).astype(float),
         )
-        teeter = teeter_spring(rotor, self.blade_second_moment)
-        self.teeter_stiffness, self.teeter_damping = teeter.stiffness, teeter.damping
+        self.hub_springs = self.hub.springs(layout, self.blade_second_moment)
         self.wing = wing_parts(parameters, nb * self.blade_mass, nb * self.blade_second_moment + rotor.hub_polar_inertia)
         self.wing_elements = (None if wing_element_count is None else
                               WingElementTerms.build(parameters, self.wing.lumped_mass, n, wing_element_count))
-        self.aerodynamics = section_aerodynamics(parameters)
+        self.aerodynamics = section_aerodynamics(parameters, aerodynamic_theory)
         self._parameters = parameters
 
     def basis_at(self, collective: float) -> BladeModalBasis:
@@ -245,22 +239,28 @@ class ElasticBladeModel:
     """Residual of the elastic-blade proprotor/pylon/wing system at one operating point (batched, vectorised)."""
 
     name = "elastic"
+    model_aerodynamic_theory = QuasiSteadyThinAerofoil
+    """Quasi-steady thin-aerofoil theory about the elastic axis (``sim.aerodynamics.quasi_steady``)."""
 
     def __init__(self, parameters: SystemParameters, operating_point: OperatingPoint, *, vacuum: bool = False,
                  mode_count: int = DEFAULT_MODE_COUNT, torsion_mode_count: int = DEFAULT_TORSION_MODE_COUNT,
                  element_count: int = DEFAULT_ELEMENT_COUNT,
                  blade_damping_ratio: float | None = None, modes_about_trim_deflection: bool = True,
                  wing_element_count: int | None = None,
+                 aerodynamic_theory: type[SectionAerodynamics] | None = None,
                  _shared: _SharedData | None = None, _basis: BladeModalBasis | None = None):
+        """``aerodynamic_theory``: the blade section theory (a class with the interface of
+        ``sim.aerodynamics.section_kinematics.AerodynamicTheory``, built from the section data); None: the model's
+        own, ``model_aerodynamic_theory``. The other choices: module docstring."""
         rotor = parameters.rotor
+        self.aerodynamic_theory = aerodynamic_theory or self.model_aerodynamic_theory
         self.modes_about_trim_deflection = modes_about_trim_deflection
-        if rotor.hub is not HubType.TEETERING or rotor.blade_count != 2:
-            raise WhirlflutterError("the elastic-blade model is for the two-bladed teetering rotor only")
         self.parameters = parameters
         self.operating_point = operating_point
         self.vacuum = vacuum
         self.blade_count = rotor.blade_count
-        self.teetering = True
+        self.teetering = rotor.hub is HubType.TEETERING
+        self.hub: Hub = build_hub(rotor)
         self.mode_count = mode_count
         # modal structural damping of the blade modes: the configuration's blade.structural_damping_ratio unless given;
         # the argument itself is kept, so that a model with other parameters keeps a given value and otherwise follows
@@ -270,11 +270,12 @@ class ElasticBladeModel:
             blade_damping_ratio = parameters.blade.structural_damping_ratio
         self.blade_damping_ratio = blade_damping_ratio
         self.wing_element_count = wing_element_count
-        self.layout: DofLayout = with_wing_nodes(elastic_blade_layout(rotor.blade_count, mode_count), wing_element_count)
+        self.layout: DofLayout = with_wing_nodes(
+            elastic_blade_layout(rotor.blade_count, self.hub.coordinates(), mode_count), wing_element_count)
         self.dimension = self.layout.count
         if _shared is None:
             _shared = _SharedData(parameters, self.layout, mode_count, torsion_mode_count, element_count,
-                                  wing_element_count)
+                                  wing_element_count, self.aerodynamic_theory)
         self._shared = _shared
         self._basis = _basis if _basis is not None else _shared.basis_at(operating_point.collective)
         speed = parameters.flight_speed(operating_point.inflow_ratio)
@@ -292,9 +293,8 @@ class ElasticBladeModel:
         if _shared.wing_elements is not None:
             _shared.wing_elements.add_structure(mass, damping, stiffness)
             _shared.wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
-        teeter = _shared.teeter_index
-        stiffness[teeter, teeter] = _shared.teeter_stiffness
-        damping[teeter, teeter] = _shared.teeter_damping
+        stiffness += _shared.hub_springs.stiffness
+        damping += _shared.hub_springs.damping
         basis = self._basis
         self._coupling_pitch = basis.coupling_pitch_at(operating_point.collective)
         modal_damping = np.diag(2.0 * blade_damping_ratio * basis.frequency)
@@ -307,6 +307,74 @@ class ElasticBladeModel:
         self.linear_load = load  # steady propeller moment of the blade modes
         self.linear_damping = damping
         self.linear_mass = mass  # wing structure and the section torsional inertia of the blade modes
+        quadrature = _shared.quadrature
+        self._structure = ElasticResidualStructure(
+            _shared.layout_indices, self.blade_count, tuple(tuple(int(i) for i in block) for block in _shared.mode_indices),
+            n, vacuum, _shared.has_mass_centre_offset, quadrature.has_tension_centre_offset)
+        pylon = parameters.pylon
+        integrals = basis.foreshortening_integrals
+        j_hub = rotor.hub_polar_inertia
+        self._residual_data = ElasticResidualData(
+            rotational_speed=rotor.rotational_speed,
+            precone=rotor.precone,
+            pitch_flap_coupling=rotor.pitch_flap_coupling,
+            mast_height=pylon.mast_height,
+            pylon_centre_of_mass_forward=pylon.centre_of_mass_forward_of_elastic_axis,
+            pylon_mass=pylon.mass,
+            pylon_inertia=np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia]),
+            hub_inertia=np.diag([0.5 * j_hub, 0.5 * j_hub, j_hub]),
+            flap_map=_shared.flap_map,
+            blade_mass=_shared.blade_mass,
+            blade_first_moment=_shared.blade_first_moment,
+            blade_second_moment=_shared.blade_second_moment,
+            first_moment=basis.first_moment,
+            radial_moment=basis.radial_moment,
+            product_moment=basis.product_moment,
+            product_trace=basis.product_trace,
+            foreshortening_mean=integrals.mean,
+            foreshortening_radial=integrals.radial,
+            foreshortening_third=integrals.third,
+            foreshortening_fourth=integrals.fourth,
+            station_lag=basis.station_lag,
+            station_flap=basis.station_flap,
+            station_lag_slope=basis.station_lag_slope,
+            station_flap_slope=basis.station_flap_slope,
+            station_torsion=basis.station_torsion,
+            station_foreshortening=basis.station_foreshortening,
+            station_radius=_shared.station_radius,
+            station_weight=_shared.station_weight,
+            station_twist=_shared.station_twist,
+            station_centre_forward=_shared.station_centre_forward,
+            coupling_lag_curvature=basis.coupling_lag_curvature,
+            coupling_flap_curvature=basis.coupling_flap_curvature,
+            coupling_torsion=basis.coupling_torsion,
+            coupling_pitch=self._coupling_pitch,
+            coupling_weight=quadrature.coupling_weight,
+            coupling_flap_stiffness=quadrature.coupling_flap_stiffness,
+            coupling_lag_stiffness=quadrature.coupling_lag_stiffness,
+            point_radius=_shared.point_radius,
+            point_mass=_shared.point_mass,
+            point_mass_centre_offset=_shared.point_mass_centre_offset,
+            point_outboard=quadrature.point_outboard,
+            point_pitch=quadrature.point_pitch(operating_point.collective),
+            point_tension_moment=quadrature.point_tension_moment,
+            point_lag=basis.point_lag,
+            point_flap=basis.point_flap,
+            point_lag_slope=basis.point_lag_slope,
+            point_flap_slope=basis.point_flap_slope,
+            point_torsion=basis.point_torsion,
+            point_lag_curvature=basis.point_lag_curvature,
+            point_flap_curvature=basis.point_flap_curvature,
+            point_foreshortening=basis.foreshortening,
+            flight_speed=speed,
+            induced_velocity=operating_point.induced_velocity,
+            collective=operating_point.collective,
+            aerodynamics=_shared.aerodynamics,
+            linear_stiffness=stiffness,
+            linear_damping=damping,
+            linear_mass=mass,
+            linear_load=load,
+        )
 
     # ------------------------------------------------------------------------------------------------ contract
     @property
@@ -325,7 +393,8 @@ class ElasticBladeModel:
                 ("torsion_mode_count", self._shared.torsion_mode_count), ("element_count", self._shared.element_count),
                 ("blade_damping_ratio", self.blade_damping_ratio),
                 ("modes_about_trim_deflection", self.modes_about_trim_deflection),
-                ("wing_element_count", self.wing_element_count))
+                ("wing_element_count", self.wing_element_count),
+                ("aerodynamic_theory", self.aerodynamic_theory.__qualname__))
 
     @property
     def analysed_parameters(self) -> SystemParameters:
@@ -390,7 +459,8 @@ class ElasticBladeModel:
         return ElasticBladeModel(self.parameters, operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
                                  blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
-                                 wing_element_count=self.wing_element_count, _shared=self._shared, _basis=basis)
+                                 wing_element_count=self.wing_element_count, aerodynamic_theory=self.aerodynamic_theory,
+                                 _shared=self._shared, _basis=basis)
 
     def with_parameters(self, parameters: SystemParameters) -> "ElasticBladeModel":
         """The system with other parameters (a what-if change mid-run) in the same coordinates: the blade modes of
@@ -400,7 +470,7 @@ class ElasticBladeModel:
         deflection, and a blade damping ratio given to the constructor; without one the damping is the new
         ``blade.structural_damping_ratio``)."""
         shared = _SharedData(parameters, self.layout, self.mode_count, self._shared.torsion_mode_count,
-                             self._shared.element_count, self.wing_element_count)
+                             self._shared.element_count, self.wing_element_count, self.aerodynamic_theory)
         basis = self._basis
         if not _same_blade_structure(parameters, self.parameters):
             basis = BladeModalBasis.build(parameters, basis.collective, self.mode_count, shared.torsion_mode_count,
@@ -408,7 +478,8 @@ class ElasticBladeModel:
         return ElasticBladeModel(parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
                                  blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
-                                 wing_element_count=self.wing_element_count, _shared=shared, _basis=basis)
+                                 wing_element_count=self.wing_element_count, aerodynamic_theory=self.aerodynamic_theory,
+                                 _shared=shared, _basis=basis)
 
     def with_wing_elements(self, wing_element_count: int | None) -> "ElasticBladeModel":
         """The same system with the wing in ``wing_element_count`` finite elements (None: condensed), every other
@@ -418,7 +489,7 @@ class ElasticBladeModel:
                                  element_count=self._shared.element_count,
                                  blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
-                                 wing_element_count=wing_element_count)
+                                 wing_element_count=wing_element_count, aerodynamic_theory=self.aerodynamic_theory)
 
     def blade_deflection(self, displacement: np.ndarray) -> np.ndarray:
         """FE DOF vector of the blade deflection Phi eta, averaged over the blades (equal in axial trim)."""
@@ -446,7 +517,7 @@ class ElasticBladeModel:
         model = ElasticBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
                                   blade_damping_ratio=self._blade_damping_ratio_argument,
                                   modes_about_trim_deflection=True, wing_element_count=self.wing_element_count,
-                                  _shared=shared, _basis=deflected)
+                                  aerodynamic_theory=self.aerodynamic_theory, _shared=shared, _basis=deflected)
         return model, mapped
 
     def with_collective(self, collective: float) -> "ElasticBladeModel":
@@ -483,7 +554,7 @@ class ElasticBladeModel:
         lag_gram[1:, 1:] = products[np.ix_(bending, bending)][..., 1, 1]
         to_z = np.zeros((nb, low + 1, n))
         for m in range(nb):
-            to_z[m, 0, self._shared.teeter_index] = self._shared.teeter_sign[m]
+            to_z[m, 0] = self._shared.flap_map[m]
             to_z[m, 1:, self._shared.mode_indices[m, bending]] = np.eye(low)
         to_z = to_z.reshape(nb * (low + 1), n)
         higher_to_q = np.zeros((nb * len(higher), n))
@@ -501,384 +572,86 @@ class ElasticBladeModel:
         return groups
 
     # ------------------------------------------------------------------------------------------------ residual
-    def jacobians(self, time, displacement, velocity, acceleration):
-        """K = dR/dq, C = dR/dqdot, M = dR/dqddot by the one finite-difference rule (``sim.system.finite_differences``):
-        each (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
+    def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
+        """R(t, q, qdot, qddot) [N, N m or N m^(1/2) kg^(-1/2) per coordinate]; inputs (n,) or (batch, n), time a
+        scalar or (batch,) (``sim.system.elastic_residual``, compiled)."""
         q = np.asarray(displacement, dtype=float)
         single = q.ndim == 1
         q = np.atleast_2d(q)
+        qd = np.broadcast_to(np.asarray(velocity, dtype=float), q.shape)
+        qdd = np.broadcast_to(np.asarray(acceleration, dtype=float), q.shape)
         t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        scales = np.array([self.parameters.rotor.radius if dof.unit == "m" else 1.0 for dof in self.layout.dofs])
-        stiffness, damping, mass, _ = difference_jacobians(
-            self.residual, t, q, np.broadcast_to(velocity, q.shape), np.broadcast_to(acceleration, q.shape),
-            scales=scales, rate_scales=scales * self.parameters.rotor.rotational_speed)
+        result = self._compiled.evaluate(self._packed_data, t, q, qd, qdd)
+        return result[0] if single else result
+
+    def jacobians(self, time, displacement, velocity, acceleration):
+        """Exact K = dR/dq, C = dR/dqdot, M = dR/dqddot (automatic differentiation of the compiled residual): each
+        (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
+        q = np.asarray(displacement, dtype=float)
+        single = q.ndim == 1
+        q = np.atleast_2d(q)
+        qd = np.broadcast_to(np.asarray(velocity, dtype=float), q.shape)
+        qdd = np.broadcast_to(np.asarray(acceleration, dtype=float), q.shape)
+        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
+        stiffness, damping, mass = self._compiled.jacobians(self._packed_data, t, q, qd, qdd)
         return (stiffness[0], damping[0], mass[0]) if single else (stiffness, damping, mass)
 
     @property
     def residual_evaluations_per_jacobian(self) -> int:
-        """5 n + 1 residual rows per state (``sim.system.finite_differences``)."""
-        return 5 * self.dimension + 1
+        """1: the exact Jacobians at a state cost one (differentiated) evaluation of the compiled residual."""
+        return 1
 
-    def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
-        """R(t, q, qdot, qddot) [N, N m or N m^(1/2) kg^(-1/2) per coordinate]; inputs (n,) or (batch, n)."""
-        q = np.asarray(displacement, dtype=float)
-        single = q.ndim == 1
-        q = np.atleast_2d(q)
+    def numpy_residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
+        """The residual evaluated by NumPy from the same source (no compilation): the reference of the compiled one."""
+        q = np.atleast_2d(np.asarray(displacement, dtype=float))
         qd = np.atleast_2d(np.asarray(velocity, dtype=float))
         qdd = np.atleast_2d(np.asarray(acceleration, dtype=float))
         t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        kin = self._kinematics(t, q, qd, qdd)
-        result = self._inertial_forces(kin)
-        if not self.vacuum:
-            result = result - self._aerodynamic_forces(kin)[0]
-        result = (result + q @ self.linear_stiffness.T + qd @ self.linear_damping.T + qdd @ self.linear_mass.T
-                  - self.linear_load)
-        result[:, self._shared.mode_indices] += self._nonlinear_strain_energy(kin.eta[0])[1]
-        return result[0] if single else result
+        result = elastic_residual(self._structure, self._residual_data, t, q, qd, qdd)
+        return result[0] if np.ndim(displacement) == 1 else result
 
-    def _nonlinear_strain_energy(self, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The blade strain energy beyond the linear part, in the modal coordinates eta (B, Nb, K): the
-        bending-torsion coupling DeltaU (``bending_torsion_coupling``) plus the tension-centre energy U_A
-        (``tension_centre_energy``), both exact in phi; energy (B,) and forces (B, Nb, K)."""
-        basis, quadrature = self._basis, self._shared.quadrature
-        energy, forces = bending_torsion_coupling(
-            eta, basis.coupling_lag_curvature, basis.coupling_flap_curvature, basis.coupling_torsion,
-            self._coupling_pitch, quadrature)
-        if quadrature.has_tension_centre_offset:
-            tension, tension_forces = tension_centre_energy(
-                eta, basis.point_lag_curvature, basis.point_flap_curvature, basis.point_torsion,
-                quadrature.point_pitch(self.operating_point.collective), quadrature.point_tension_moment)
-            energy, forces = energy + tension, forces + tension_forces
-        return energy.sum(axis=-1), forces
+    @property
+    def residual_structure(self) -> ElasticResidualStructure:
+        """What a compiled residual is specialised on (``sim.system.elastic_residual``)."""
+        return self._structure
 
-    def _kinematics(self, t, q, qd, qdd) -> "_Kinematics":
-        shared = self._shared
-        index = shared.layout_indices
-        params = self.parameters
-        rotor = params.rotor
-        omega = rotor.rotational_speed
-        q_jet = np.stack([q, qd, qdd])  # (3, B, n)
-        motion = wing_tip_motion(params.pylon.mast_height, params.pylon.centre_of_mass_forward_of_elastic_axis, q_jet,
-                                 index)
-        blade_phase = 2.0 * np.pi * np.arange(self.blade_count) / self.blade_count
-        psi = q_jet[..., index.rotor_azimuth]
-        azimuth = np.stack([omega * t + psi[0], omega + psi[1], psi[2]])[..., None] + np.stack(
-            [blade_phase, np.zeros_like(blade_phase), np.zeros_like(blade_phase)]
-        )[:, None, :]  # (3, B, Nb)
-        rotating = hub_rotating(motion.wing_rotation[:, :, None], azimuth)  # (3, B, Nb, 3, 3)
-        flap = q_jet[..., shared.teeter_index][..., None] * shared.teeter_sign  # beta_G (3, B, Nb)
-        pitch_flap = self.parameters.rotor.pitch_flap_coupling * flap
-        flap = flap.copy()
-        flap[0] += rotor.precone
-        frame = jets.matmul(rotating, jets.rotation(1, -flap))  # blade frame (3, B, Nb, 3, 3)
-        eta = q_jet[..., shared.mode_indices]  # (3, B, Nb, K)
-        return _Kinematics(motion=motion, rotating=rotating, frame=frame, eta=eta, pitch_flap=pitch_flap)
+    @property
+    def residual_data(self) -> ElasticResidualData:
+        """The numbers the residual reads at this operating point and in these modes."""
+        return self._residual_data
+
+    @property
+    def _compiled(self):
+        from sim.system.compiled_residual import compiled_residual
+
+        return compiled_residual(elastic_residual, self._structure, COMPILED_BATCH_SIZES, reverse_mode=True)
+
+    @functools.cached_property
+    def _packed_data(self):
+        from sim.system.compiled_residual import PackedData
+
+        return PackedData(self._residual_data)
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("_packed_data", None)  # rebuilt on first use (holds the pytree layout)
+        return state
+
+    def _kinematics(self, t, q, qd, qdd) -> ElasticKinematics:
+        return kinematics(self._structure, self._residual_data, t, q, qd, qdd)
 
     def _positions(self, kin, radius, lag, flap, foreshortening=None) -> np.ndarray:
-        """Jets (3, B, Nb, P, 3) of points at ``radius`` (P,) with modal lag and flap shapes (P, K) and, if given, the
-        foreshortening matrices G (P, K, K) of the points (u = -eta^T G eta / 2)."""
-        eta = kin.eta
-        local = np.zeros(eta.shape[:3] + (radius.size, 3))
-        local[0, ..., 0] = radius
-        if foreshortening is not None:
-            g0 = np.einsum("pkl,bml->bmpk", foreshortening, eta[0])
-            g1 = np.einsum("pkl,bml->bmpk", foreshortening, eta[1])
-            local[0, ..., 0] -= 0.5 * np.einsum("bmpk,bmk->bmp", g0, eta[0])
-            local[1, ..., 0] = -np.einsum("bmpk,bmk->bmp", g0, eta[1])
-            local[2, ..., 0] = -np.einsum("bmpk,bmk->bmp", g1, eta[1]) - np.einsum("bmpk,bmk->bmp", g0, eta[2])
-        local[..., 1] = eta @ lag.T
-        local[..., 2] = eta @ flap.T
-        return kin.motion.hub[:, :, None, None, :] + jets.matvec(kin.frame[:, :, :, None], local)
+        return positions(kin, radius, lag, flap, foreshortening)
 
     def _generalize(self, kin, points, forces, lag, flap, foreshortening=None) -> np.ndarray:
-        """sum over points of (dr/dq_i) . f for forces (B, Nb, P, 3) at points (B, Nb, P, 3) (inertial comps) of the
-        elastic axis with modal lag and flap shapes (P, K) and, if given, their foreshortening matrices G (P, K, K):
-        dr/deta_k then also holds -c (G eta)_k, c = C e_1."""
-        shared = self._shared
-        index = shared.layout_indices
-        motion = kin.motion
-        batch = forces.shape[0]
-        generalized = np.zeros((batch, self.dimension))
-        generalized[:, 0:3] = forces.sum(axis=(1, 2))
-        tip_moment = jets.cross(points - motion.tip[0][:, None, None, :], forces).sum(axis=(1, 2))
-        generalized += np.einsum("bik,bk->bi", motion.tip_axes, tip_moment)
-        hub_moment = jets.cross(points - motion.hub[0][:, None, None, :], forces).sum(axis=2)  # (B, Nb, 3)
-        shaft = kin.rotating[0, :, 0, :, 2]
-        generalized[:, index.rotor_azimuth] += np.einsum("bk,bk->b", shaft, hub_moment.sum(axis=1))
-        flap_axis = -kin.rotating[0][..., :, 1]  # (B, Nb, 3)
-        generalized[:, shared.teeter_index] += np.einsum("bmk,bmk,m->b", flap_axis, hub_moment, shared.teeter_sign)
-        blade = np.einsum("bmji,bmpj->bmpi", kin.frame[0], forces)  # blade-frame components
-        modal = blade[..., 1] @ lag + blade[..., 2] @ flap  # (B, Nb, K)
-        if foreshortening is not None:
-            shortening = np.einsum("pkl,bml->bmpk", foreshortening, kin.eta[0])
-            modal = modal - np.einsum("bmp,bmpk->bmk", blade[..., 0], shortening)
-        generalized[:, shared.mode_indices] += modal
-        return generalized
-
-    def _blade_inertial_forces(self, kin) -> np.ndarray:
-        """Generalised inertial forces of the blade mass points, sum_p m_p (dr_p/dq_i) . rddot_p, from the modal
-        inertia integrals (no loop over the mass points; the same quadrature as ``mechanical_energy``).
-
-        With r = r_h + C rho, rho = x e_1 + Phi eta (blade frame C, modal shapes Phi (3, K)):
-            F = sum m rddot = m_b rddot_h + (C S)''                      S = S_1 e_1 + A eta,  A = sum m Phi
-            H = sum m (C rho) x rddot = (C S) x rddot_h + axial(C P_rr Cddot^T + 2 C P_rv Cdot^T + C P_ra C^T)
-            Q_k = sum m Phi_k^T C^T rddot = A_k . C^T rddot_h + B_k . W1 e_1 + sum_l N_kl : (W1 eta_l + W2 etadot_l)
-                  + sum_l tr(N_kl) etaddot_l,          W1 = C^T Cddot, W2 = 2 C^T Cdot
-        with P_rr = S_2 e_1 e_1^T + e_1 (B eta)^T + (B eta) e_1^T + sum eta_k eta_l N_kl, P_rv and P_ra the same with
-        the second factor rhodot = Phi etadot, rhoddot = Phi etaddot; B = sum m x Phi, N_kl = sum m Phi_k Phi_l^T
-        (Shabana, Dynamics of Multibody Systems, ch. 5: the inertia shape integrals). H is about the hub.
-        """
-        shared = self._shared
-        basis = self._basis
-        eta = kin.eta  # (3, B, Nb, K)
-        frame = kin.frame  # (3, B, Nb, 3, 3)
-        hub_acceleration = kin.motion.hub[2][:, None, :]  # (B, 1, 3)
-        k = self.mode_count
-        batch, nb = eta.shape[1:3]
-        first = eta @ basis.first_moment.T  # jet of S (3, B, Nb, 3)
-        first[0, ..., 0] += shared.blade_first_moment
-        rotated_first = jets.matvec(frame, first)
-        force = shared.blade_mass * hub_acceleration + rotated_first[2]  # (B, Nb, 3)
-        radial = eta @ basis.radial_moment.T  # jets of B eta (3, B, Nb, 3)
-        products = [(eta[0][..., :, None] * eta[j][..., None, :]).reshape(batch, nb, k * k) @ basis.product_moment
-                    for j in range(3)]
-        second = [p.reshape(batch, nb, 3, 3) for p in products]
-        second[0][..., 0, 0] += shared.blade_second_moment
-        second[0][..., :, 0] += radial[0]
-        for j in range(3):  # e_1 x (B eta^(j))^T
-            second[j][..., 0, :] += radial[j]
-        c0, c1, c2 = frame
-        c0t, c1t, c2t = (np.swapaxes(c, -1, -2) for c in frame)
-        g = c0 @ second[0] @ c2t + 2.0 * (c0 @ second[1] @ c1t) + c0 @ second[2] @ c0t
-        moment = jets.cross(rotated_first[0], np.broadcast_to(hub_acceleration, rotated_first[0].shape))
-        moment = moment + np.stack([g[..., 1, 2] - g[..., 2, 1], g[..., 2, 0] - g[..., 0, 2], g[..., 0, 1] - g[..., 1, 0]],
-                                   axis=-1)  # (B, Nb, 3) about the hub
-        w1 = c0t @ c2
-        w2 = 2.0 * (c0t @ c1)
-        hub_in_blade = np.einsum("bmji,bmj->bmi", c0, np.broadcast_to(hub_acceleration, force.shape))
-        coupling1 = (w1.reshape(batch, nb, 9) @ basis.product_moment.T).reshape(batch, nb, k, k)
-        coupling2 = (w2.reshape(batch, nb, 9) @ basis.product_moment.T).reshape(batch, nb, k, k)
-        modal = (hub_in_blade @ basis.first_moment + w1[..., :, 0] @ basis.radial_moment
-                 + np.einsum("bmkl,bml->bmk", coupling1, eta[0]) + np.einsum("bmkl,bml->bmk", coupling2, eta[1])
-                 + eta[2] @ basis.product_trace.T)
-        extra_force, extra_moment, extra_modal = self._foreshortening_inertial_loads(kin, w1, w2)
-        loads = self._assemble_blade_loads(kin, force + extra_force, moment + extra_moment, modal + extra_modal)
-        if shared.has_mass_centre_offset:
-            loads = loads + self._mass_centre_offset_loads(kin)
-        return loads
-
-    def _mass_centre_offsets(self, kin) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Jets (3, B, Nb, P, 3) of the offset d of the section mass centres from the elastic axis at the mass points,
-        blade-frame components: e_g times the chord (eta) row of the deformed-section transformation T_dc (paper
-        eq 8, second order in the slopes, exact in the pitch):
-            d = e_g (-(C v' + S w'), C (1 - v'^2/2) - S v' w', S (1 - w'^2/2)),   C, S = cos th, sin th,
-            th = theta_1 + k_beta beta_G + phi
-        (collective and pitch-flap coupling outboard of the pitch bearing; ``deformed_section_axes``), and the values of
-        the partial derivatives dd/dth = e_g zeta, dd/dv', dd/dw' (B, Nb, P, 3)."""
-        shared, basis = self._shared, self._basis
-        quadrature = shared.quadrature
-        eta = kin.eta
-        offset = shared.point_mass_centre_offset
-        pitch = eta @ basis.point_torsion.T + quadrature.point_outboard * kin.pitch_flap[..., None]
-        pitch[0] += quadrature.point_pitch(self.operating_point.collective)
-        sin, cos = jets.sine_cosine(pitch)
-        lag_slope, flap_slope = eta @ basis.point_lag_slope.T, eta @ basis.point_flap_slope.T
-        d = np.empty(pitch.shape + (3,))
-        d[..., 0] = -offset * (jets.multiply(cos, lag_slope) + jets.multiply(sin, flap_slope))
-        d[..., 1] = offset * (cos - jets.multiply(cos, 0.5 * jets.multiply(lag_slope, lag_slope))
-                              - jets.multiply(sin, jets.multiply(lag_slope, flap_slope)))
-        d[..., 2] = offset * (sin - jets.multiply(sin, 0.5 * jets.multiply(flap_slope, flap_slope)))
-        c, s, v1, w1 = cos[0], sin[0], lag_slope[0], flap_slope[0]
-        along_pitch = offset[..., None] * deformed_section_axes(c, s, v1, w1)[1]
-        along_lag_slope = offset[..., None] * np.stack([-c, -c * v1 - s * w1, np.zeros_like(c)], axis=-1)
-        along_flap_slope = offset[..., None] * np.stack([-s, -s * v1, -s * w1], axis=-1)
-        return d, along_pitch, along_lag_slope, along_flap_slope
-
-    def _mass_centre_offset_loads(self, kin) -> np.ndarray:
-        """Generalised inertial forces added by the mass-centre offsets: with the section mass at
-        r_g = r_e + C d (r_e the elastic-axis point with its foreshortening, d of ``_mass_centre_offsets``),
-            Q_i = sum m (dr_g/dq_i) . rddot_g = [sum m (dr_e/dq_i) . rddot_e]  (the modal inertia integrals)
-                  + sum m (dr_e/dq_i) . (C d)''  +  sum m (d(C d)/dq_i) . rddot_g,
-        where d(C d)/dq_i = omega_i x C d for the rigid coordinates of the blade frame (a couple sum m C d x rddot_g)
-        and C dd/dq_i through th (torsion modes, teeter via k_beta) and the slopes (bending modes), summed over the
-        mass points (Shabana, Dynamics of Multibody Systems, ch. 5: the same virtual work as the invariants)."""
-        shared, basis = self._shared, self._basis
-        index = shared.teeter_index
-        elastic_axis = self._positions(kin, shared.point_radius, basis.point_lag, basis.point_flap,
-                                       basis.foreshortening)
-        d, along_pitch, along_lag_slope, along_flap_slope = self._mass_centre_offsets(kin)
-        offset = jets.matvec(kin.frame[:, :, :, None], d)
-        mass = shared.point_mass[:, None]
-        relative = mass * offset[2]  # m (C d)'' at the elastic-axis points
-        generalized = self._generalize(kin, elastic_axis[0], relative, basis.point_lag, basis.point_flap,
-                                       basis.foreshortening)
-        acceleration = mass * (elastic_axis[2] + offset[2])  # m rddot_g
-        couple = jets.cross(offset[0], acceleration).sum(axis=2)
-        in_blade = np.einsum("bmji,bmpj->bmpi", kin.frame[0], acceleration)  # m C^T rddot_g
-        pitch_force = np.einsum("bmpi,bmpi->bmp", along_pitch, in_blade)
-        modal = (pitch_force @ basis.point_torsion
-                 + np.einsum("bmpi,bmpi->bmp", along_lag_slope, in_blade) @ basis.point_lag_slope
-                 + np.einsum("bmpi,bmpi->bmp", along_flap_slope, in_blade) @ basis.point_flap_slope)
-        generalized += self._assemble_blade_loads(kin, np.zeros_like(couple), couple, modal)
-        pitch_flap = self.parameters.rotor.pitch_flap_coupling
-        generalized[:, index] += pitch_flap * np.einsum("bmp,p,m->b", pitch_force, shared.quadrature.point_outboard,
-                                                        shared.teeter_sign)
-        return generalized
+        return generalized_point_forces(self._structure, self._residual_data, kin, points, forces, lag, flap,
+                                        foreshortening)
 
     def _foreshortening_inertial_loads(self, kin, w1, w2):
-        """Inertial loads of the axial foreshortening u_p = -eta^T G_p eta / 2 of the mass points (``BladeModalBasis``):
-        the position is r_p = r_h + C (x_p + u_p, v_p, w_p), so with c = C e_1 the acceleration gains
-        Delta a_p = cddot u_p + 2 cdot udot_p + c uddot_p and the partial velocity of eta_k gains -c (G_p eta)_k.
-        Returns the added resultant force, moment about the hub (B, Nb, 3) and modal forces (B, Nb, K), exactly:
-            Delta F = cddot U0 + 2 cdot U1 + c U2,  U_j = sum m u^(j)
-            Delta H = sum m (C rho_p) x Delta a_p + sum m c u_p x (rddot_p - Delta a_p) + sum m c u_p x Delta a_p
-            Delta Q_k = sum m Phi_k . C^T Delta a_p - sum m (G_p eta)_k c . rddot_p
-        The sums over the mass points are contractions of the inertia integrals of G (``sim.structure.blade_modal_basis.ForeshorteningIntegrals``).
-        The centrifugal stiffening (tension times slopes, eq 13's (v'^2 + w'^2)/2) and the nonlinear Coriolis
-        flap-lag coupling come out of these terms; no tension stiffness is added by hand."""
-        integrals = self._basis.foreshortening_integrals
-        eta, frame = kin.eta, kin.frame
-        e0, e1, e2 = eta
-        batch, nb, k = e0.shape
+        return foreshortening_inertial_loads(self._residual_data, kin, w1, w2)
 
-        def pair(a, b):
-            return (a[..., :, None] * b[..., None, :]).reshape(batch, nb, k * k)
-
-        def quadratic(matrix, a, b):
-            return np.einsum("bmk,kl,bml->bm", a, matrix, b)[..., None]
-
-        def third(a, b):  # sum_p m (a^T G_p b) Phi_p (B, Nb, 3, K)
-            return (pair(a, b) @ integrals.third).reshape(batch, nb, 3, k)
-
-        def fourth(a, b):  # sum_p m (a^T G_p b) G_p (B, Nb, K, K)
-            return (pair(a, b) @ integrals.fourth).reshape(batch, nb, k, k)
-
-        mean, radial = integrals.mean, integrals.radial
-        sum_u = (-0.5 * quadratic(mean, e0, e0), -quadratic(mean, e0, e1),
-                 -quadratic(mean, e1, e1) - quadratic(mean, e0, e2))
-        sum_xu = (-0.5 * quadratic(radial, e0, e0), -quadratic(radial, e0, e1),
-                  -quadratic(radial, e1, e1) - quadratic(radial, e0, e2))
-        third_00, third_01 = third(e0, e0), third(e0, e1)
-        third_u = (-0.5 * third_00, -third_01, -third(e1, e1) - third(e0, e2))  # sum m u^(j) Phi_p
-        sum_u_elastic = [np.einsum("bmik,bmk->bmi", t, e0) for t in third_u]  # sum m u^(j) (0, v, w)
-        c0, c1, c2 = frame[0][..., :, 0], frame[1][..., :, 0], frame[2][..., :, 0]
-        hub_acceleration = np.broadcast_to(kin.motion.hub[2][:, None, :], c0.shape)
-        force = c2 * sum_u[0] + 2.0 * c1 * sum_u[1] + c0 * sum_u[2]
-        rotate = lambda matrix, vector: np.einsum("bmij,bmj->bmi", matrix, vector)  # noqa: E731
-        moment = jets.cross(c0, c2 * sum_xu[0] + 2.0 * c1 * sum_xu[1] + c0 * sum_xu[2])
-        moment = moment + jets.cross(rotate(frame[0], sum_u_elastic[0]), c2) \
-            + 2.0 * jets.cross(rotate(frame[0], sum_u_elastic[1]), c1) + jets.cross(rotate(frame[0], sum_u_elastic[2]), c0)
-        first_lin = sum_u_elastic[0].copy()
-        first_lin[..., 0] += sum_xu[0][..., 0]  # sum m u_p rho_lin,p
-        u_rate = np.einsum("bmik,bmk->bmi", third_u[0], e1)  # sum m u_p rhodot_lin,p
-        u_acc = np.einsum("bmik,bmk->bmi", third_u[0], e2)
-        moment = moment + jets.cross(c0, sum_u[0] * hub_acceleration + rotate(frame[2], first_lin)
-                                     + 2.0 * rotate(frame[1], u_rate) + rotate(frame[0], u_acc))
-        fourth_00 = fourth(e0, e0)
-        sum_uu = 0.25 * quadratic_batch(fourth_00, e0, e0)  # sum m u_p^2
-        sum_uu1 = 0.5 * quadratic_batch(fourth_00, e0, e1)  # sum m u_p udot_p
-        moment = moment + jets.cross(c0, c2) * sum_uu + 2.0 * jets.cross(c0, c1) * sum_uu1
-        # modal forces: sum m Phi_k . C^T Delta a_p
-        modal = np.einsum("bmik,bmi->bmk", third_u[0], w1[..., :, 0]) + np.einsum("bmik,bmi->bmk", third_u[1], w2[..., :, 0])
-        # - sum m (G_p eta)_k c . rddot_p, c . rddot_p = c . a_h + W1[0, :] . rho_lin,p + W2[0, :] . rhodot_lin,p
-        #                                                - |cdot|^2 u_p + uddot_p
-        g_phi = np.einsum("klij,bml->bmkij", integrals.third.reshape(k, k, 3, k), e0)  # sum m (G_p eta)_k Phi_p
-        along = (np.einsum("bmi,bmi->bm", c0, hub_acceleration)[..., None] * (e0 @ mean.T)
-                 + w1[..., 0, 0][..., None] * (e0 @ radial.T)
-                 + np.einsum("bmkij,bmi,bmj->bmk", g_phi, w1[..., 0, :], e0)
-                 + np.einsum("bmkij,bmi,bmj->bmk", g_phi, w2[..., 0, :], e1))
-        along = along + np.sum(c1 * c1, axis=-1)[..., None] * 0.5 * np.einsum("bmkl,bml->bmk", fourth_00, e0)
-        along = along - np.einsum("bmkl,bml->bmk", fourth(e1, e1) + fourth(e0, e2), e0)
-        return force, moment, modal - along
-
-    def _assemble_blade_loads(self, kin, force, hub_moment, modal) -> np.ndarray:
-        """Generalised forces (B, n) of per-blade resultants: force (B, Nb, 3) and moment about the hub (B, Nb, 3)
-        in inertial components, and the modal forces (B, Nb, K)."""
-        shared = self._shared
-        index = shared.layout_indices
-        motion = kin.motion
-        generalized = np.zeros((force.shape[0], self.dimension))
-        total = force.sum(axis=1)
-        generalized[:, 0:3] = total
-        tip_moment = jets.cross(motion.hub[0] - motion.tip[0], total) + hub_moment.sum(axis=1)
-        generalized += np.einsum("bik,bk->bi", motion.tip_axes, tip_moment)
-        shaft = kin.rotating[0, :, 0, :, 2]
-        generalized[:, index.rotor_azimuth] += np.einsum("bk,bk->b", shaft, hub_moment.sum(axis=1))
-        flap_axis = -kin.rotating[0][..., :, 1]  # (B, Nb, 3)
-        generalized[:, shared.teeter_index] += np.einsum("bmk,bmk,m->b", flap_axis, hub_moment, shared.teeter_sign)
-        generalized[:, shared.mode_indices] += modal
-        return generalized
-
-    def _inertial_forces(self, kin) -> np.ndarray:
-        shared = self._shared
-        params = self.parameters
-        result = self._blade_inertial_forces(kin)
-        motion = kin.motion
-        pylon = params.pylon
-        pylon_partial = motion.partials(motion.pylon_centre[0])
-        result += pylon.mass * np.einsum("bik,bk->bi", pylon_partial, motion.pylon_centre[2])
-        result += rigid_body_rotation_forces(
-            motion.wing_rotation, motion.tip_axes, np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia])
-        )
-        j_hub = params.rotor.hub_polar_inertia
-        hub_partial = motion.tip_axes.copy()
-        hub_partial[:, shared.layout_indices.rotor_azimuth] = kin.rotating[0, :, 0, :, 2]
-        result += rigid_body_rotation_forces(kin.rotating[:, :, 0], hub_partial, np.diag([0.5 * j_hub, 0.5 * j_hub, j_hub]))
-        return result
-
-    def _aerodynamic_forces(self, kin) -> tuple[np.ndarray, np.ndarray]:
-        """Generalised airloads (B, n) and the resultant rotor airload (B, 3) in inertial components."""
-        shared = self._shared
-        basis = self._basis
-        op = self.operating_point
-        points = self._positions(kin, shared.station_radius, basis.station_lag, basis.station_flap,
-                                 basis.station_foreshortening)
-        shaft = kin.rotating[0, :, 0, :, 2]
-        air = np.zeros_like(points[1])
-        air[..., 0] = self.flight_speed
-        air = air - op.induced_velocity * shaft[:, None, None, :]
-        relative = air - points[1]
-        frame = kin.frame
-        frame_t = np.swapaxes(frame[0], -1, -2)
-        relative_b = np.einsum("bmij,bmkj->bmki", frame_t, relative)
-        # acceleration of the section relative to the air in the blade frame, -d/dt (C^T (air - rdot)) =
-        # C^T rddot - Cdot^T (air - rdot): in a steady rotation (coned or bent blade) it vanishes, so the apparent mass
-        # carries no steady load (thin-aerofoil theory in the blade's own frame); the inertial acceleration C^T rddot
-        # alone would leave a spurious centripetal part
-        acceleration_b = (np.einsum("bmij,bmkj->bmki", frame_t, points[2])
-                          - np.einsum("bmji,bmkj->bmki", frame[1], relative))
-        eta = kin.eta
-        lag_slope = eta[0] @ basis.station_lag_slope.T  # (B, Nb, S)
-        flap_slope = eta[0] @ basis.station_flap_slope.T
-        omega_blade, _ = jets.angular_velocity(frame)
-        omega_x = np.einsum("bmi,bmi->bm", frame[0][..., :, 0], omega_blade)
-        torsion = eta[0] @ basis.station_torsion.T
-        torsion_rate = eta[1] @ basis.station_torsion.T
-        pitch = op.collective + shared.station_twist + kin.pitch_flap[0][..., None] + torsion
-        pitch_rate = omega_x[..., None] + kin.pitch_flap[1][..., None] + torsion_rate
-        cos_p, sin_p = np.cos(pitch), np.sin(pitch)
-        v1, w1 = lag_slope, flap_slope
-        chord_axis, normal_axis = deformed_section_axes(cos_p, sin_p, v1, w1)
-        w_y = np.einsum("bmsi,bmsi->bms", chord_axis, relative_b)
-        w_z = np.einsum("bmsi,bmsi->bms", normal_axis, relative_b)
-        normal_acc = np.einsum("bmsi,bmsi->bms", normal_axis, acceleration_b)
-        relative_rate = kin.pitch_flap[1][..., None] + torsion_rate  # section pitch rate in the blade frame
-        relative_acceleration = kin.pitch_flap[2][..., None] + eta[2] @ basis.station_torsion.T
-        f_y, f_z, pitching_moment = shared.aerodynamics.section_loads_about_elastic_axis(
-            w_y, w_z, normal_acc, pitch_rate, relative_rate, relative_acceleration, shared.station_centre_forward)
-        force_b = f_y[..., None] * chord_axis + f_z[..., None] * normal_axis
-        force = np.einsum("bmij,bmkj->bmki", frame[0], force_b) * shared.station_weight[:, None]
-        generalized = self._generalize(kin, points[0], force, basis.station_lag, basis.station_flap,
-                                       basis.station_foreshortening)
-        # the pitching moment is a couple about the deformed section axis e_x' = (1, v', w') (first order in the
-        # slopes): work on the rotations of the blade frame and on the rotation of the T_dc section frame of the
-        # blade modes about e_x', d theta_x' = d phi + w' d v' (eq 8's lag-then-flap sequence), M (phi_k + w' v'_k)
-        moment = pitching_moment * shared.station_weight  # (B, Nb, S)
-        axis_b = np.stack([np.ones_like(v1), v1, w1], axis=-1)
-        couple = np.einsum("bmij,bmsj->bmi", frame[0], moment[..., None] * axis_b)
-        modal_moment = moment @ basis.station_torsion + (moment * w1) @ basis.station_lag_slope
-        generalized += self._assemble_blade_loads(kin, np.zeros_like(couple), couple, modal_moment)
-        return generalized, force.sum(axis=(1, 2))
+    def _nonlinear_strain_energy(self, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return nonlinear_strain_energy(self._structure, self._residual_data, eta)
 
     # ---------------------------------------------------------------------------------------- energy, geometry
     def mechanical_energy(self, time, displacement, velocity) -> np.ndarray:
@@ -890,7 +663,7 @@ class ElasticBladeModel:
         shared, basis = self._shared, self._basis
         points = self._positions(kin, shared.point_radius, basis.point_lag, basis.point_flap, basis.foreshortening)
         if shared.has_mass_centre_offset:  # the section mass at its mass centre
-            points = points + jets.matvec(kin.frame[:, :, :, None], self._mass_centre_offsets(kin)[0])
+            points = points + jets.matvec(kin.frame[:, :, :, None], mass_centre_offsets(self._residual_data, kin)[0])
         energy = 0.5 * np.einsum("p,bmpk,bmpk->b", shared.point_mass, points[1], points[1])
         pylon = self.parameters.pylon
         v_c = kin.motion.pylon_centre[1]
@@ -898,7 +671,7 @@ class ElasticBladeModel:
         j = self.parameters.rotor.hub_polar_inertia
         for rotation, inertia in (
             (kin.motion.wing_rotation, np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia])),
-            (kin.rotating[:, :, 0], np.diag([0.5 * j, 0.5 * j, j])),
+            (kin.frames.hub_rotation, np.diag([0.5 * j, 0.5 * j, j])),
         ):
             omega, _ = jets.angular_velocity(rotation)
             body = np.einsum("bji,bj->bi", rotation[0], omega)
@@ -928,7 +701,7 @@ class ElasticBladeModel:
         hub = kin.motion.hub[0]
         wing = wing_line(self.parameters, q, self._shared.layout_indices, wing_points)
         leading, trailing = wing_planform(self.parameters, q, self._shared.layout_indices, wing_points)
-        return SceneGeometry(wing, leading, trailing, np.stack([q[:, 0:3], hub], axis=1), hub, kin.rotating[0, :, 0],
+        return SceneGeometry(wing, leading, trailing, np.stack([q[:, 0:3], hub], axis=1), hub, kin.frames.hub_rotation[0],
                              blades)
 
     def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
@@ -946,20 +719,12 @@ class ElasticBladeModel:
         return tuple(signals)
 
     def rotor_loads(self, time, displacement, velocity, acceleration) -> RotorLoads:
-        """Rotor thrust [N] along the shaft and aerodynamic torque [N m] in the direction of rotation."""
-        q = np.atleast_2d(np.asarray(displacement, dtype=float))
-        kin = self._kinematics(np.atleast_1d(float(time)), q, np.atleast_2d(velocity).astype(float),
-                               np.atleast_2d(acceleration).astype(float))
-        generalized, resultant = self._aerodynamic_forces(kin)
-        shaft = kin.rotating[0, 0, 0, :, 2]
-        torque = generalized[0, self._shared.layout_indices.rotor_azimuth]
-        return RotorLoads(thrust=float(resultant[0] @ shaft), torque=float(torque))
+        """Rotor thrust [N] along the shaft and aerodynamic torque [N m] in the direction of rotation at one state
+        (``elastic_rotor_loads``, compiled)."""
+        row = lambda x: np.atleast_2d(np.asarray(x, dtype=float))  # noqa: E731
+        q = row(displacement)
+        from sim.system.compiled_residual import compiled_residual
 
-
-@dataclass(frozen=True, eq=False)
-class _Kinematics:
-    motion: object
-    rotating: np.ndarray  # (3, B, Nb, 3, 3) hub rotating frames
-    frame: np.ndarray  # (3, B, Nb, 3, 3) blade frames (flapped by precone + beta_G)
-    eta: np.ndarray  # (3, B, Nb, K) modal coordinate jets
-    pitch_flap: np.ndarray  # (3, B, Nb) k_beta beta_G
+        loads = compiled_residual(elastic_rotor_loads, self._structure, (1,)).evaluate(
+            self._packed_data, np.atleast_1d(float(time)), q, row(velocity), row(acceleration))
+        return RotorLoads(thrust=float(loads[0, 0]), torque=float(loads[0, 1]))

@@ -81,6 +81,17 @@ def product(a, b):
     return (a[..., :, :, None] * b[..., None, :, :]).sum(axis=-2)
 
 
+def einsum(subscripts: str, a, b):
+    """``numpy.einsum(subscripts, a, b)``, compiled (JAX) as one dot_general: the form for contractions over a few
+    dozen elements (blade modes, stations), where ``contract``'s broadcast product would build large temporaries
+    (the elastic-blade residual at batch 1 took 1.2 ms per call with ``contract`` and 0.36 ms with this)."""
+    if namespace(a, b) is np:
+        return np.einsum(subscripts, a, b)
+    import jax.numpy as jnp
+
+    return jnp.einsum(subscripts, a, b)
+
+
 def contract(subscripts: str, a, b):
     """``numpy.einsum(subscripts, a, b)`` for two operands without ellipsis. Compiled (JAX), as a broadcast product
     summed over the contracted indices: XLA fuses it into one loop with its neighbours, where ``einsum`` becomes a

@@ -1,6 +1,15 @@
 """The blade models behind one declared interface, ``ProprotorModel``, built by name: ``build_model(parameters,
 "rigid")``. Trim, linearisation, mode labels, the time march and the recordings use only what the protocol
 declares; a capability a model lacks is a method with its stated default answer (None), never asked for by name.
+
+What a blade model is made of, and where each part lives:
+- the hub (``sim.system.hubs``: teetering, hingeless), which gives its coordinates, the blades' root flap and springs;
+- the system's kinematics and bodies (``sim.system.rotor_kinematics``: azimuth, hub rotating and root frames, the
+  pylon and hub inertia, generalised forces of blade resultants, the stations' motion relative to the air) and the
+  wing (``sim.system.system_parts``, ``sim.structure.wing``, ``sim.structure.wing_finite_elements``);
+- the section aerodynamics, one theory behind ``sim.aerodynamics.section_kinematics.AerodynamicTheory``;
+- the blade structure itself, which is what the two models differ in (rigid hinged blades; the FE blade in modes,
+  ``sim.structure``).
 """
 
 from __future__ import annotations
@@ -11,6 +20,7 @@ import numpy as np
 
 from sim.caveats import Caveat
 from sim.system.dofs import DofLayout
+from sim.system.hubs import Hub
 from sim.errors import WhirlflutterError
 from sim.parameters import SystemParameters
 from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel, RotorLoads, SceneGeometry
@@ -36,6 +46,10 @@ class ProprotorModel(Protocol):
     flight_speed: float
     wing_element_count: int | None
     """The wing in that many finite elements, its internal nodes' coordinates last; None: condensed to its tip."""
+    hub: Hub
+    """The hub type (``sim.system.hubs``): its coordinates, root flap map and springs."""
+    aerodynamic_theory: type
+    """The blade section theory (``sim.aerodynamics.section_kinematics.AerodynamicTheory``), part of ``options``."""
 
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray: ...
 

@@ -28,18 +28,27 @@ from typing import NamedTuple
 import numpy as np
 
 from sim.system import jets
-from sim.aerodynamics.quasi_steady import SectionAerodynamics
+from sim.aerodynamics.quasi_steady import QuasiSteadyStrip, SectionAerodynamics
+from sim.aerodynamics.section_kinematics import AerodynamicTheory, SectionKinematics
 from sim.caveats import Caveat, CaveatKind
 from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout, with_wing_nodes
-from sim.system.frames import hub_rotating
+from sim.system.hubs import Hub, build_hub
 from sim.parameters import HubType, SystemParameters
+from sim.system.rotor_kinematics import (
+    RotorFrames,
+    flapped_frames,
+    pitch_flap,
+    pylon_and_hub_inertial_forces,
+    root_flap,
+    rotor_frames,
+    station_air_motion,
+)
 from sim.system.system_parts import (
     LayoutIndices,
+    WingTipMotion,
     aerodynamic_stations,
     mach_limit_caveat,
-    rigid_body_rotation_forces,
     section_aerodynamics,
-    teeter_spring,
     wing_line,
     wing_planform,
     wing_parts,
@@ -69,9 +78,7 @@ class RigidBladeProperties:
     station_weight: np.ndarray  # quadrature weights [m]
     station_twist: np.ndarray  # twist(r) - twist(0.75 R) [rad]
     coning_stiffness: float
-    teeter_stiffness: float
     flap_damping: float
-    teeter_damping: float
     hub_polar_inertia: float
 
     @classmethod
@@ -91,7 +98,6 @@ class RigidBladeProperties:
         omega2 = rotor.rotational_speed**2
         centrifugal = offset * first / second
         coning = (rigid.coning_frequency_per_rev**2 - 1.0 - centrifugal) * second * omega2
-        teeter = teeter_spring(rotor, second)
         flap_damping = 2.0 * rigid.flap_damping_ratio * rigid.coning_frequency_per_rev * rotor.rotational_speed * second
         return cls(
             blade_mass,
@@ -101,9 +107,7 @@ class RigidBladeProperties:
             stations.weight,
             stations.twist,
             coning,
-            teeter.stiffness,
             flap_damping,
-            teeter.damping,
             rotor.hub_polar_inertia,
         )
 
@@ -112,12 +116,19 @@ class RigidBladeModel:
     """Residual of the rigid-blade proprotor/pylon/wing system at one operating point (batched, vectorised)."""
 
     name = "rigid"
+    model_aerodynamic_theory = QuasiSteadyStrip
+    """The section theory of the paper's comparison model (Refs. 21-22), ``sim.aerodynamics.quasi_steady``."""
 
     def __init__(self, parameters: SystemParameters, operating_point: OperatingPoint, *, vacuum: bool = False,
-                 wing_element_count: int | None = None, _shared=None):
+                 wing_element_count: int | None = None,
+                 aerodynamic_theory: type[SectionAerodynamics] | None = None, _shared=None):
         """``vacuum=True`` removes all airloads (rotor and wing): in-vacuo frequencies, energy checks.
         ``wing_element_count`` N: the wing in N finite elements, its internal nodes' coordinates appended
-        (``sim.structure.wing_finite_elements``); None: condensed to its tip (paper III.B)."""
+        (``sim.structure.wing_finite_elements``); None: condensed to its tip (paper III.B).
+        ``aerodynamic_theory``: the blade section theory (a class with the interface of
+        ``sim.aerodynamics.section_kinematics.AerodynamicTheory``, built from the section data); None: the model's
+        own, ``model_aerodynamic_theory``."""
+        self.aerodynamic_theory = aerodynamic_theory or self.model_aerodynamic_theory
         self.parameters = parameters
         self.operating_point = operating_point
         self.vacuum = vacuum
@@ -125,11 +136,12 @@ class RigidBladeModel:
         rotor = parameters.rotor
         self.blade_count = rotor.blade_count
         self.teetering = rotor.hub is HubType.TEETERING
-        self.layout: DofLayout = with_wing_nodes(rigid_blade_layout(rotor.blade_count, self.teetering),
+        self.hub: Hub = build_hub(rotor)
+        self.layout: DofLayout = with_wing_nodes(rigid_blade_layout(rotor.blade_count, self.hub.coordinates()),
                                                  wing_element_count)
         self.dimension = self.layout.count
         if _shared is None:
-            _shared = _SharedData.build(parameters, self.layout, wing_element_count)
+            _shared = _SharedData.build(parameters, self.layout, wing_element_count, self.aerodynamic_theory)
         self._shared = _shared
         speed = parameters.flight_speed(operating_point.inflow_ratio)
         self.flight_speed = speed
@@ -198,7 +210,8 @@ class RigidBladeModel:
     @property
     def options(self) -> tuple:
         """The constructor's choices beyond the parameters (they change the analyses: part of a cache key)."""
-        return (("vacuum", self.vacuum), ("wing_element_count", self.wing_element_count))
+        return (("vacuum", self.vacuum), ("wing_element_count", self.wing_element_count),
+                ("aerodynamic_theory", self.aerodynamic_theory.__qualname__))
 
     @property
     def analysed_parameters(self) -> SystemParameters:
@@ -256,17 +269,18 @@ class RigidBladeModel:
     def with_operating_point(self, operating_point: OperatingPoint) -> "RigidBladeModel":
         """The same system at another operating point (shares the precomputed data)."""
         return RigidBladeModel(self.parameters, operating_point, vacuum=self.vacuum,
-                               wing_element_count=self.wing_element_count, _shared=self._shared)
+                               wing_element_count=self.wing_element_count, aerodynamic_theory=self.aerodynamic_theory,
+                               _shared=self._shared)
 
     def with_parameters(self, parameters: SystemParameters) -> "RigidBladeModel":
         """The system with other parameters at the same operating point (a what-if change; same coordinates)."""
         return RigidBladeModel(parameters, self.operating_point, vacuum=self.vacuum,
-                               wing_element_count=self.wing_element_count)
+                               wing_element_count=self.wing_element_count, aerodynamic_theory=self.aerodynamic_theory)
 
     def with_wing_elements(self, wing_element_count: int | None) -> "RigidBladeModel":
         """The same system with the wing in ``wing_element_count`` finite elements (None: condensed)."""
         return RigidBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum,
-                               wing_element_count=wing_element_count)
+                               wing_element_count=wing_element_count, aerodynamic_theory=self.aerodynamic_theory)
 
     def with_collective(self, collective: float) -> "RigidBladeModel":
         return self.with_operating_point(replace(self.operating_point, collective=collective))
@@ -437,6 +451,8 @@ class RotorLoads:
 
 @dataclass(frozen=True)
 class _Kinematics:
+    motion: WingTipMotion
+    frames: RotorFrames
     wing_rotation: np.ndarray
     pylon_centre: np.ndarray
     hub: np.ndarray
@@ -445,11 +461,14 @@ class _Kinematics:
     blade_frame: np.ndarray
     axis: np.ndarray
     pitch_flap: np.ndarray
-    pylon_partial: np.ndarray
     hinge_partial: np.ndarray
     axis_partial: np.ndarray
-    wing_angular_partial: np.ndarray
-    hub_angular_partial: np.ndarray
+    blade_angular_partial: np.ndarray  # (B, n, Nb, 3): d omega_blade / d qdot_i
+
+    @property
+    def pylon_partial(self) -> np.ndarray:
+        """(B, n, 3): dr/dq_i of the pylon's mass centre (the partial velocities its inertial forces use)."""
+        return self.motion.partials(self.pylon_centre[0])
 
 
 @dataclass(frozen=True, eq=False)
@@ -465,38 +484,37 @@ class _SharedData:
     pitch_flap_map: np.ndarray  # (Nb, n): k_beta beta_G = pitch_flap_map @ q
     lag_indices: np.ndarray
     layout_indices: LayoutIndices
-    aerodynamics: SectionAerodynamics
+    aerodynamics: AerodynamicTheory
     wing_mode_frequencies: np.ndarray
     lumped_wing_mass: np.ndarray  # (6, 6) wing + pylon + rotor as a rigid lump at the hub (in-vacuo wing modes)
     wing_elements: WingElementTerms | None  # the wing in finite elements, None: condensed
 
     @classmethod
-    def build(cls, parameters: SystemParameters, layout: DofLayout, wing_element_count: int | None) -> "_SharedData":
+    def build(cls, parameters: SystemParameters, layout: DofLayout, wing_element_count: int | None,
+              aerodynamic_theory: type[SectionAerodynamics]) -> "_SharedData":
         props = RigidBladeProperties.from_parameters(parameters)
         rotor = parameters.rotor
-        n = layout.count
+        hub: Hub = build_hub(rotor)
         nb = rotor.blade_count
-        flap_map = np.zeros((nb, n))
-        pitch_flap_map = np.zeros((nb, n))
-        k_beta = rotor.pitch_flap_coupling
-        stiffness = np.zeros((n, n))
-        damping = np.zeros((n, n))
-        if rotor.hub is HubType.TEETERING:
-            teeter, coning = layout.index("teeter"), layout.index("coning")
-            for m in range(nb):
-                sign = (-1.0) ** (m + 1)  # blade m = 1, 2: beta_G = beta_T (-1)^m
-                flap_map[m, teeter] = sign
-                flap_map[m, coning] = 1.0
-                pitch_flap_map[m, teeter] = k_beta * sign
-            stiffness[teeter, teeter] = props.teeter_stiffness
-            damping[teeter, teeter] = props.teeter_damping
+        # the hub's root flap beta_G (pitch-flap coupled, eq 36) plus the blades' flap hinges: a collective coning
+        # where the hub's teeter is the differential flap (not coupled: k_beta acts on beta_G), else one hinge per
+        # blade, whose flap is that blade's beta_G (coupled)
+        n = layout.count
+        hub_flap = hub.root_flap_map(layout)
+        pitch_flap_map = rotor.pitch_flap_coupling * hub_flap
+        flap_map = hub_flap.copy()
+        springs = hub.springs(layout, props.blade_second_moment)
+        stiffness, damping = springs.stiffness.copy(), springs.damping.copy()
+        if DofKind.CONING in {dof.kind for dof in layout.dofs}:
+            coning = layout.index("coning")
+            flap_map[:, coning] = 1.0
             stiffness[coning, coning] = nb * props.coning_stiffness
             damping[coning, coning] = nb * props.flap_damping
         else:
             for m in range(nb):
                 i = layout.index(f"flap_{m + 1}")
                 flap_map[m, i] = 1.0
-                pitch_flap_map[m, i] = k_beta
+                pitch_flap_map[m, i] = rotor.pitch_flap_coupling
                 stiffness[i, i] = props.coning_stiffness
                 damping[i, i] = props.flap_damping
         rotor_polar = nb * props.blade_second_moment + props.hub_polar_inertia
@@ -510,7 +528,7 @@ class _SharedData:
         if wing_element_count is not None:
             wing_elements = WingElementTerms.build(parameters, parts.lumped_mass, n, wing_element_count)
             wing_elements.add_structure(wing_mass, damping, stiffness)
-        aerodynamics = section_aerodynamics(parameters)
+        aerodynamics = section_aerodynamics(parameters, aerodynamic_theory)
         lumped, wing_frequencies = parts.lumped_mass, parts.mode_frequencies
         indices = LayoutIndices.of(layout)
         return cls(
@@ -565,7 +583,7 @@ class RigidResidualData(NamedTuple):
     flight_speed: float
     induced_velocity: float
     collective: float
-    aerodynamics: SectionAerodynamics
+    aerodynamics: AerodynamicTheory
     linear_stiffness: np.ndarray  # (n, n)
     linear_damping: np.ndarray  # (n, n)
     wing_mass: np.ndarray  # (n, n)
@@ -575,7 +593,7 @@ def rigid_residual(structure: RigidResidualStructure, data: RigidResidualData, t
     """R = Q_inertia - Q_aero + K_s q + C_s qdot + M_w qddot (module docstring) for (B,) times and (B, n) states;
     NumPy or JAX arrays (``sim.system.jets.namespace``)."""
     kin = _kinematics(structure, data, t, q, qd, qdd)
-    inertia = _inertial_forces(data, kin)
+    inertia = _inertial_forces(data, kin, structure.layout_indices)
     aero = 0.0 if structure.vacuum else _aerodynamic_forces(data, kin)[0]
     structural = q @ data.linear_stiffness.T + qd @ data.linear_damping.T + qdd @ data.wing_mass.T
     return inertia - aero + structural
@@ -602,57 +620,48 @@ def _kinematics(structure: RigidResidualStructure, data: RigidResidualData, t, q
     index = structure.layout_indices
     blade_count = structure.blade_count
     lag_indices = np.array(structure.lag_indices)
-    omega = data.rotational_speed
     q_jet = xp.stack([q, qd, qdd])  # (3, B, n)
     motion = wing_tip_motion(data.mast_height, data.pylon_centre_of_mass_forward, q_jet, index)
-    wing_rotation, hub, pylon_centre = motion.wing_rotation, motion.hub, motion.pylon_centre
-    blade_phase = 2.0 * np.pi * np.arange(blade_count) / blade_count
-    psi = q_jet[..., index.rotor_azimuth]
-    azimuth = xp.stack([omega * t + psi[0], omega + psi[1], psi[2]])[..., None] + np.stack(
-        [blade_phase, np.zeros_like(blade_phase), np.zeros_like(blade_phase)]
-    )[:, None, :]  # (3, B, Nb)
-    rotating = hub_rotating(wing_rotation[:, :, None], azimuth)  # (3, B, Nb, 3, 3)
-    flap = jets.contract("obi,mi->obm", q_jet, data.flap_map)
-    flap = jets.replaced(flap, 0, flap[0] + data.precone)
-    flapped = jets.matmul(rotating, jets.rotation(1, -flap))
+    hub = motion.hub
+    frames = rotor_frames(motion, q_jet, t, data.rotational_speed, blade_count, index)
+    rotating = frames.rotating  # (3, B, Nb, 3, 3)
+    # flap hinges at the offset e: the hub's root flap beta_G and the blade's own flap coordinates (data.flap_map)
+    flapped = flapped_frames(frames, root_flap(q_jet, data.flap_map, data.precone))
     blade_frame = jets.matmul(flapped, jets.rotation(2, q_jet[..., lag_indices]))
     axis = blade_frame[..., :, 0]  # (3, B, Nb, 3)
     hinge = hub[:, :, None, :] + data.hinge_offset * rotating[..., :, 0]
-    pitch_flap = jets.contract("obi,mi->obm", q_jet, data.pitch_flap_map)
 
     tip_axes = motion.tip_axes  # world rotation axis of each wing-tip rotation DOF (B, n, 3)
-    shaft = rotating[0, :, 0, :, 2]  # z_H (B, 3)
-    pylon_partial = motion.partials(pylon_centre[0])  # (B, n, 3)
+    shaft = frames.shaft  # z_H (B, 3)
     hinge_partial = motion.partials(hinge[0])  # (B, n, Nb, 3)
     hinge_partial = jets.replaced(hinge_partial, (slice(None), index.rotor_azimuth),
                                   jets.cross(shaft[:, None, :], hinge[0] - hub[0][:, None, :]))
     # blade axis direction: rotations of every upstream joint
-    flap_axis = -rotating[0][..., :, 1]  # (B, Nb, 3)
+    flap_axis = frames.flap_axes  # (B, Nb, 3)
     lag_axis = flapped[0][..., :, 2]
     joint_axes = tip_axes[:, :, None, :] + np.zeros((1, 1, blade_count, 1))
     joint_axes = jets.replaced(joint_axes, (slice(None), index.rotor_azimuth), shaft[:, None, :])
     joint_axes = joint_axes + data.flap_map.T[None, :, :, None] * flap_axis[:, None]
     joint_axes = jets.replaced(joint_axes, (slice(None), lag_indices, np.arange(blade_count)), lag_axis)
     axis_partial = jets.cross(joint_axes, axis[0][:, None])  # (B, n, Nb, 3)
-    hub_angular_partial = jets.replaced(tip_axes, (slice(None), index.rotor_azimuth), shaft)
     return _Kinematics(
-        wing_rotation=wing_rotation,
-        pylon_centre=pylon_centre,
+        blade_angular_partial=joint_axes,
+        motion=motion,
+        frames=frames,
+        wing_rotation=motion.wing_rotation,
+        pylon_centre=motion.pylon_centre,
         hub=hub,
-        hub_rotation=rotating[:, :, 0],
+        hub_rotation=frames.hub_rotation,
         hinge=hinge,
         blade_frame=blade_frame,
         axis=axis,
-        pitch_flap=pitch_flap,
-        pylon_partial=pylon_partial,
+        pitch_flap=pitch_flap(q_jet, data.pitch_flap_map),
         hinge_partial=hinge_partial,
         axis_partial=axis_partial,
-        wing_angular_partial=tip_axes,
-        hub_angular_partial=hub_angular_partial,
     )
 
 
-def _inertial_forces(data: RigidResidualData, kin: _Kinematics):
+def _inertial_forces(data: RigidResidualData, kin: _Kinematics, index: LayoutIndices):
     """Blades: Q_i = dr_e/dq_i . (M a_e + S b'') + db/dq_i . (S a_e + I b''); pylon and hub rigid bodies."""
     hinge_acc = kin.hinge[2]  # (B, Nb, 3)
     axis_acc = kin.axis[2]
@@ -661,10 +670,8 @@ def _inertial_forces(data: RigidResidualData, kin: _Kinematics):
     q_blades = jets.contract("bimk,bmk->bi", kin.hinge_partial, force_hinge) + jets.contract(
         "bimk,bmk->bi", kin.axis_partial, force_axis
     )
-    q_pylon = data.pylon_mass * jets.contract("bik,bk->bi", kin.pylon_partial, kin.pylon_centre[2])
-    q_pylon += rigid_body_rotation_forces(kin.wing_rotation, kin.wing_angular_partial, data.pylon_inertia)
-    q_hub = rigid_body_rotation_forces(kin.hub_rotation, kin.hub_angular_partial, data.hub_inertia)
-    return q_blades + q_pylon + q_hub
+    return q_blades + pylon_and_hub_inertial_forces(kin.motion, kin.frames, index.rotor_azimuth, data.pylon_mass,
+                                                    data.pylon_inertia, data.hub_inertia)
 
 
 def _aerodynamic_forces(data: RigidResidualData, kin: _Kinematics):
@@ -676,22 +683,28 @@ def _aerodynamic_forces(data: RigidResidualData, kin: _Kinematics):
     axis = kin.axis
     point_velocity = hinge[1][..., None, :] + s[:, None] * axis[1][..., None, :]  # (B, Nb, K, 3)
     point_acceleration = hinge[2][..., None, :] + s[:, None] * axis[2][..., None, :]
-    shaft = kin.hub_rotation[0, :, :, 2]  # z_H in inertial components (B, 3)
-    free_stream = data.flight_speed * np.array([1.0, 0.0, 0.0])
-    air = free_stream - data.induced_velocity * shaft[:, None, None, :]
-    relative = air - point_velocity  # air velocity relative to the section, inertial comps
+    motion = station_air_motion(frame, point_velocity, point_acceleration, kin.frames, data.flight_speed,
+                                data.induced_velocity)
+    relative_blade, acceleration_blade = motion.relative_velocity, motion.acceleration
+    acceleration_relative = motion.acceleration_relative_to_air
     frame_t = xp.swapaxes(frame[0], -1, -2)  # inertial -> blade
-    relative_blade = jets.contract("bmij,bmkj->bmki", frame_t, relative)
-    acceleration_blade = jets.contract("bmij,bmkj->bmki", frame_t, point_acceleration)
     omega_blade, _ = jets.angular_velocity(frame)  # inertial comps (B, Nb, 3)
     omega_blade_b = jets.contract("bmij,bmj->bmi", frame_t, omega_blade)
     pitch = data.collective + data.station_twist + kin.pitch_flap[0][..., None]  # (B, Nb, K)
     pitch_rate = omega_blade_b[..., 0][..., None] + kin.pitch_flap[1][..., None]
     cos_p, sin_p = xp.cos(pitch), xp.sin(pitch)
-    w_y = cos_p * relative_blade[..., 1] + sin_p * relative_blade[..., 2]
-    w_z = -sin_p * relative_blade[..., 1] + cos_p * relative_blade[..., 2]
-    a_z = -sin_p * acceleration_blade[..., 1] + cos_p * acceleration_blade[..., 2]
-    f_y, f_z = data.aerodynamics.airloads(w_y, w_z, a_z, pitch_rate)
+    stations = xp.zeros_like(pitch)
+    loads = data.aerodynamics.section_loads(SectionKinematics(
+        chordwise_air_velocity=cos_p * relative_blade[..., 1] + sin_p * relative_blade[..., 2],
+        normal_air_velocity=-sin_p * relative_blade[..., 1] + cos_p * relative_blade[..., 2],
+        normal_acceleration=-sin_p * acceleration_blade[..., 1] + cos_p * acceleration_blade[..., 2],
+        normal_acceleration_relative_to_air=-sin_p * acceleration_relative[..., 1] + cos_p * acceleration_relative[..., 2],
+        pitch_rate=pitch_rate,
+        pitch_rate_relative_to_blade=stations + kin.pitch_flap[1][..., None],
+        pitch_acceleration_relative_to_blade=stations + kin.pitch_flap[2][..., None],
+        aerodynamic_centre_forward_of_axis=stations,
+    ))
+    f_y, f_z = loads.chordwise_force, loads.normal_force
     force_blade = xp.stack([xp.zeros_like(f_y), cos_p * f_y - sin_p * f_z, sin_p * f_y + cos_p * f_z], axis=-1)
     force = jets.contract("bmij,bmkj->bmki", frame[0], force_blade) * data.station_weight[:, None]  # (B,Nb,K,3)
     # partial velocities of the stations: dr/dq_i = dr_e/dq_i + s db/dq_i
@@ -700,4 +713,9 @@ def _aerodynamic_forces(data: RigidResidualData, kin: _Kinematics):
     generalized = jets.contract("bimk,bmk->bi", kin.hinge_partial, total_hinge) + jets.contract(
         "bimk,bmk->bi", kin.axis_partial, total_axis
     )
+    if loads.pitching_moment is not None:
+        # couples about the blade axis, working on the blade's rotations (not on its own flap and lag hinges, whose
+        # axes are normal to it)
+        couple = jets.contract("bmk,bmj->bmj", loads.pitching_moment * data.station_weight, axis[0])
+        generalized = generalized + jets.contract("bimk,bmk->bi", kin.blade_angular_partial, couple)
     return generalized, total_hinge.sum(axis=1)

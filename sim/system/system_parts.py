@@ -1,6 +1,7 @@
-"""Parts shared by the blade models: the wing tip, pylon and hub rigid bodies, the condensed wing, the section
-aerodynamics and its stations, the teeter spring (one implementation, used by ``sim.system.rigid_blade_model`` and
-``sim.system.elastic_blade_model``)."""
+"""Parts shared by the blade models: the wing-tip motion, the condensed wing and its drawing, the blade's
+aerodynamic stations and section data (one implementation, used by ``sim.system.rigid_blade_model`` and
+``sim.system.elastic_blade_model``; the hub in ``sim.system.hubs``, the rotor frames and the pylon and hub bodies in
+``sim.system.rotor_kinematics``)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from sim.system import jets
 from sim.aerodynamics.quasi_steady import SectionAerodynamics
 from sim.caveats import Caveat, CaveatKind
 from sim.system.frames import wing_tip_rotation
-from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, RotorParameters, SystemParameters
+from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, SystemParameters
 from sim.structure.wing import CondensedWing, modal_damping_matrix, rigid_body_mass_matrix
 
 
@@ -44,25 +45,6 @@ def aerodynamic_stations(parameters: SystemParameters) -> AerodynamicStations:
 
 
 @dataclass(frozen=True)
-class TeeterSpring:
-    """Teeter hinge spring [N m/rad] and damper [N m s/rad] of the two-bladed rotor."""
-
-    stiffness: float
-    damping: float
-
-
-def teeter_spring(rotor: RotorParameters, blade_second_moment: float) -> TeeterSpring:
-    """Paper eq 39: the in-vacuo teeter frequency nu_beta = f_nu_beta x ``teeter_frequency_per_rev`` with the
-    teeter inertia N_b I_b (I_b the blade's flap inertia about the rotor centre [kg m^2]) needs the spring
-    K_T = N_b (nu_beta^2 - 1) I_b Omega^2 (the centrifugal stiffness supplies the 1/rev); the damper
-    C_T = 2 zeta_T nu_beta Omega N_b I_b."""
-    omega = rotor.rotational_speed
-    nu = rotor.teeter_frequency_factor * rotor.teeter_frequency_per_rev
-    return TeeterSpring(rotor.blade_count * (nu**2 - 1.0) * blade_second_moment * omega**2,
-                        2.0 * rotor.teeter_damping_ratio * nu * omega * rotor.blade_count * blade_second_moment)
-
-
-@dataclass(frozen=True)
 class LayoutIndices:
     alpha_h: int
     phi_h: int
@@ -88,9 +70,9 @@ def rigid_body_rotation_forces(rotation_jet: np.ndarray, angular_partial: np.nda
     return jets.contract("bik,bk->bi", angular_partial, moment)
 
 
-def section_aerodynamics(parameters: SystemParameters) -> SectionAerodynamics:
-    """The blade section aerodynamics of ``parameters``."""
-    return SectionAerodynamics(
+def section_aerodynamics(parameters: SystemParameters, theory: type[SectionAerodynamics]) -> SectionAerodynamics:
+    """The blade section aerodynamics of ``parameters`` with the theory ``theory`` (a ``SectionAerodynamics``)."""
+    return theory(
         density=parameters.air_density,
         chord=parameters.blade_chord,
         lift_curve_slope=parameters.blade.lift_curve_slope,

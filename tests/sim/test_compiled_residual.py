@@ -1,5 +1,5 @@
-"""The compiled rigid-blade residual (``sim.system.compiled_residual``) against the NumPy residual it replaced, and its exact
-Jacobians against the finite-difference rule.
+"""The compiled residuals of both blade models (``sim.system.compiled_residual``) against the NumPy residual they
+replaced, and their exact Jacobians against the finite-difference rule.
 
 ``data/residual_reference_fd7ed67.npz`` holds residuals of the NumPy-only code (commit fd7ed67, before the
 residual was compiled) at random times, displacements, velocities and accelerations for the variants of
@@ -94,9 +94,10 @@ def test_reference_file_is_reproduced_by_its_recipe(parameters):
     assert np.array_equal(qdd, reference["rigid_baseline/acceleration"])
 
 
-def test_compiled_and_numpy_evaluations_of_the_one_source_agree(parameters):
+@pytest.mark.parametrize("name", ["rigid", "elastic"])
+def test_compiled_and_numpy_evaluations_of_the_one_source_agree(parameters, name):
     """The same source evaluated by NumPy and by XLA: equal to rounding (1e-12 relative per coordinate)."""
-    model = build_model(parameters, "rigid").with_operating_point(OPERATING_POINT)
+    model = build_model(parameters, name).with_operating_point(OPERATING_POINT)
     t, q, qd, qdd = random_states(model, seed=11, count=5)
     assert _row_scaled_difference(model.residual(t, q, qd, qdd), model.numpy_residual(t, q, qd, qdd)) < 1e-12
 
@@ -131,13 +132,14 @@ def test_another_operating_point_and_parameter_set_reuse_the_compiled_code(param
     assert compiled.compile_seconds > 0.0
 
 
-@pytest.mark.parametrize("hub", [HubType.TEETERING, HubType.HINGELESS])
-def test_exact_jacobians_agree_with_the_finite_difference_rule(parameters, hub):
+@pytest.mark.parametrize("name, hub", [("rigid", HubType.TEETERING), ("rigid", HubType.HINGELESS),
+                                       ("elastic", HubType.TEETERING)])
+def test_exact_jacobians_agree_with_the_finite_difference_rule(parameters, name, hub):
     """K, C, M by automatic differentiation against the one finite-difference rule (central differences with
     eps^(1/3) steps, relative error ~ eps^(2/3) ~ 4e-11 of the entries, times the curvature): 1e-6 of the largest
     entry of each row (measured ~1e-9); M exactly as linear (the FD quotient of a linear function) to 1e-9."""
     changed = replace(parameters, rotor=replace(parameters.rotor, hub=hub))
-    model = build_model(changed, "rigid").with_operating_point(OPERATING_POINT)
+    model = build_model(changed, name).with_operating_point(OPERATING_POINT)
     t, q, qd, qdd = random_states(model, seed=13, count=3)
     exact = model.jacobians(t, q, qd, qdd)
     differences = difference_jacobians(model.residual, t, q, qd, qdd)[:3]

@@ -1,7 +1,8 @@
 """A rotor with three blades: the multiblade transform makes the axial-flight equations constant (design.md), so the
 Floquet multipliers of the periodic system in rotating coordinates must equal exp(lambda T) of the eigenvalues lambda
 of the averaged fixed-frame system (Johnson, Rotorcraft Aeromechanics, ch. 15-16: multiblade coordinates give
-constant coefficients for N_b >= 3 in axial flight)."""
+constant coefficients for N_b >= 3 in axial flight). Both blade models: the hub is one component
+(``sim.system.hubs``), so the elastic blades on the hingeless hub are the same blade model as on the teeter."""
 
 import math
 
@@ -11,19 +12,28 @@ import pytest
 from ident.floquet import floquet
 from ident.periodic_matrix import PeriodicMatrix
 from sim.config import load_config
-from sim.system.dofs import DofKind
 from sim.solvers.linearization import linearize
 from sim.system.models import build_model
 from sim.solvers.trim import trim_windmill
 
 
-@pytest.fixture(scope="module")
-def three_blade_system():
+@pytest.fixture(scope="module", params=["rigid", "elastic"])
+def three_blade_system(request):
     parameters = load_config(overrides={"rotor": {"blade_count": 3, "hub": "hingeless"}}).parameters
-    model = build_model(parameters, "rigid")
+    model = build_model(parameters, request.param)
     trim = trim_windmill(model, 0.9)
     system = linearize(trim.model, trim.displacement, azimuth_samples=16)
     return model, system
+
+
+def _per_blade_groups(layout):
+    """Index tuples of the coordinates that are the same motion of each blade (flap_1, flap_2, flap_3; lag_m;
+    mode_k_m), blade 1 first."""
+    groups = {}
+    for i, dof in enumerate(layout.dofs):
+        if dof.blade is not None:
+            groups.setdefault(dof.name[: -len(str(dof.blade))], []).append(i)
+    return [tuple(indices) for indices in groups.values()]
 
 
 def _multiblade_transform(model, times):
@@ -35,8 +45,7 @@ def _multiblade_transform(model, times):
         T = np.eye(n)
         Td = np.zeros((n, n))
         Tdd = np.zeros((n, n))
-        for kind in (DofKind.BLADE_FLAP, DofKind.BLADE_LAG):
-            indices = model.layout.indices(kind)
+        for indices in _per_blade_groups(model.layout):
             for m, row in enumerate(indices):
                 psi = omega * t + 2 * math.pi * m / len(indices)
                 T[row, list(indices)] = [1.0, math.cos(psi), math.sin(psi)]
