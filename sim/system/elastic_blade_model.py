@@ -47,14 +47,14 @@ k_beta beta_G' + phi'. Angle of attack at the three-quarter chord, lift at the q
 elastic axis by the deck's offset (``quarter_chord_aft_of_elastic_axis``, scaled with the chord), non-circulatory
 lift and moment of thin-aerofoil theory about the elastic axis; the pitching moment is a couple about the deformed
 section axis doing work on the torsion and the slopes of the blade modes and on the blade-frame rotations. Inertial
-forces of the blade come from the modal inertia integrals (``_blade_inertial_forces``) - the same quadrature as the
+forces of the blade come from the modal inertia integrals (``sim.system.elastic_residual``) - the same quadrature as the
 mass points, summed once.
 
 Moderate deflections (Hodges & Dowell 1974, eqs 13-15 of the paper): the blade points sit at (x + u, v, w) with the
 foreshortening u = -1/2 int_0^x (v'^2 + w'^2) (zero axial strain), so the centrifugal stiffening (tension times
-slopes) and the nonlinear Coriolis flap-lag coupling come out of the kinetic energy (``_foreshortening_inertial_loads``,
+slopes) and the nonlinear Coriolis flap-lag coupling come out of the kinetic energy (``elastic_residual.foreshortening_inertial_loads``,
 no tension stiffness is added by hand; at zero deflection it equals the FE's K_tension); the elastic torsion turns the
-bending principal axes with the pitch, U_b(theta_1 + phi) (``_nonlinear_strain_energy``), which gives the classical
+bending principal axes with the pitch, U_b(theta_1 + phi) (``elastic_residual.nonlinear_strain_energy``), which gives the classical
 (EI_lag - EI_flap) bending-torsion terms about a deflected state. Both are verified against Lagrange's equations.
 
 Modes about the deflected trim (paper III.B): ``sim.solvers.trim.trim_windmill`` trims in the undeformed modes, then
@@ -65,7 +65,7 @@ The foreshortening's own tangent terms (second order in the deflection) are not 
 Section offsets (blade.mass_centre_forward_of_elastic_axis e_g, blade.tension_centre_forward_of_elastic_axis e_A;
 zero in the baseline, the deck gives neither). The section mass sits at its mass centre, r_g = r_e + C d with
 d = e_g times the chord row of eq 8's T_dc (second order in the slopes), th = theta_1 + k_beta beta_G + phi
-(``_mass_centre_offsets``):
+(``elastic_residual.mass_centre_offsets``):
 the offset's inertial, centrifugal and Coriolis terms come out of the kinematics; the linear part keeps the section
 inertia about the mass centre (I_c - m e_g^2, ``section_about_mass_centre``). The tension centre adds the strain
 energy U_A = -int T e_A (v'' cos th + w'' sin th) with the steady centrifugal tension T (``tension_centre_energy``).
@@ -501,7 +501,7 @@ class ElasticBladeModel:
         in the new modal coordinates; None when ``modes_about_trim_deflection`` is off or in vacuo.
 
         The FE deflection is x* = Phi eta*, averaged over the blades (equal in axial flight); the new modes are those of
-        the tangent stiffness K_s + d2 DeltaU/dx2 (x*) (``_coupling_tangent_stiffness``) at the same collective, and
+        the tangent stiffness K_s + d2 DeltaU/dx2 (x*) (``sim.structure.blade_strain_energy.coupling_tangent_stiffness``) at the same collective, and
         each blade's deflection is carried over by the mass projection eta' = Phi'^T M x (exact when x lies in the new
         modal space, a least-squares fit otherwise)."""
         if not self.modes_about_trim_deflection or self.vacuum:
@@ -683,7 +683,7 @@ class ElasticBladeModel:
     def strain_energy(self, displacement) -> np.ndarray:
         """Strain energy [J]: 1/2 q^T K q - F q of the linear structure (wing, teeter spring, blade modes with the
         propeller moment) plus the moderate-deflection bending-torsion part DeltaU and the tension-centre energy U_A
-        of the blades (``_nonlinear_strain_energy``)."""
+        of the blades (``elastic_residual.nonlinear_strain_energy``)."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
         energy = 0.5 * np.einsum("bi,ij,bj->b", q, self.linear_stiffness, q) - q @ self.linear_load
         energy = energy + self._nonlinear_strain_energy(q[:, self._shared.mode_indices])[0]
