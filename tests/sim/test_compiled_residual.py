@@ -179,3 +179,17 @@ def test_the_traced_function_is_kept_on_disk_and_gives_the_same_numbers(paramete
     third = CompiledResidual(rigid_residual, model.residual_structure)
     assert np.array_equal(third.evaluate(model._packed_data, t, q, qd, qdd), values)
     assert third.traced == 1 and files[0].read_bytes() != b"not an exported function"
+
+
+def test_a_residual_compiled_for_few_batch_sizes_pads_and_chunks_without_changing_rows(parameters):
+    """The elastic residual is compiled for batches of 1, 8 and 16 only: 37 rows go as chunks of 16, 16 and 5 (padded
+    to 8), and equal the rows one by one to rounding (1e-13 relative per coordinate); no other size is compiled."""
+    from sim.system.elastic_blade_model import COMPILED_BATCH_SIZES
+
+    model = build_model(parameters, "elastic").with_operating_point(OPERATING_POINT)
+    t, q, qd, qdd = random_states(model, seed=17, count=37)
+    batched = model.residual(t, q, qd, qdd)
+    single = np.stack([model.residual(t[k], q[k], qd[k], qdd[k]) for k in range(37)])
+    assert _row_scaled_difference(batched, single) < 1e-13
+    sizes = {key[-1][0] for key in model._compiled._executables if key[0] == "residual"}
+    assert sizes <= set(COMPILED_BATCH_SIZES) and {8, 16} <= sizes
