@@ -262,9 +262,14 @@ def _padded(t, q, qd, qdd, size: int) -> tuple[np.ndarray, ...]:
     return t[rows], q[rows], qd[rows], qdd[rows]
 
 
-@functools.lru_cache(maxsize=None)
 def compiled_residual(residual, structure, batch_sizes: tuple[int, ...] | None = None,
                       reverse_mode: bool = False) -> CompiledResidual:
-    """The compiled form of ``residual`` for ``structure`` (built once per process and structure;
-    ``CompiledResidual`` for ``batch_sizes`` and ``reverse_mode``)."""
+    """The compiled form of ``residual`` for ``structure`` (built once per process, structure and options, however
+    they are passed; ``CompiledResidual`` for ``batch_sizes`` and ``reverse_mode``)."""
+    return _compiled_residual(residual, structure, None if batch_sizes is None else tuple(batch_sizes),
+                              bool(reverse_mode))
+
+
+@functools.lru_cache(maxsize=None)
+def _compiled_residual(residual, structure, batch_sizes, reverse_mode) -> CompiledResidual:
     return CompiledResidual(residual, structure, batch_sizes, reverse_mode)

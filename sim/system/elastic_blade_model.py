@@ -105,6 +105,7 @@ from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_
 from sim.errors import WhirlflutterError
 from sim.aerodynamics.quasi_steady import QuasiSteadyThinAerofoil, SectionAerodynamics
 from sim.system.hubs import Hub, build_hub
+from sim.system.model_evaluation import ModelEvaluation
 from sim.parameters import HubType, SystemParameters
 from sim.system.rigid_blade_model import (
     OperatingPoint,
@@ -575,26 +576,12 @@ class ElasticBladeModel:
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """R(t, q, qdot, qddot) [N, N m or N m^(1/2) kg^(-1/2) per coordinate]; inputs (n,) or (batch, n), time a
         scalar or (batch,) (``sim.system.elastic_residual``, compiled)."""
-        q = np.asarray(displacement, dtype=float)
-        single = q.ndim == 1
-        q = np.atleast_2d(q)
-        qd = np.broadcast_to(np.asarray(velocity, dtype=float), q.shape)
-        qdd = np.broadcast_to(np.asarray(acceleration, dtype=float), q.shape)
-        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        result = self._compiled.evaluate(self._packed_data, t, q, qd, qdd)
-        return result[0] if single else result
+        return self._evaluation.residual(time, displacement, velocity, acceleration)
 
     def jacobians(self, time, displacement, velocity, acceleration):
         """Exact K = dR/dq, C = dR/dqdot, M = dR/dqddot (automatic differentiation of the compiled residual): each
         (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
-        q = np.asarray(displacement, dtype=float)
-        single = q.ndim == 1
-        q = np.atleast_2d(q)
-        qd = np.broadcast_to(np.asarray(velocity, dtype=float), q.shape)
-        qdd = np.broadcast_to(np.asarray(acceleration, dtype=float), q.shape)
-        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        stiffness, damping, mass = self._compiled.jacobians(self._packed_data, t, q, qd, qdd)
-        return (stiffness[0], damping[0], mass[0]) if single else (stiffness, damping, mass)
+        return self._evaluation.jacobians(time, displacement, velocity, acceleration)
 
     @property
     def residual_evaluations_per_jacobian(self) -> int:
@@ -603,12 +590,7 @@ class ElasticBladeModel:
 
     def numpy_residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """The residual evaluated by NumPy from the same source (no compilation): the reference of the compiled one."""
-        q = np.atleast_2d(np.asarray(displacement, dtype=float))
-        qd = np.atleast_2d(np.asarray(velocity, dtype=float))
-        qdd = np.atleast_2d(np.asarray(acceleration, dtype=float))
-        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        result = elastic_residual(self._structure, self._residual_data, t, q, qd, qdd)
-        return result[0] if np.ndim(displacement) == 1 else result
+        return self._evaluation.numpy_residual(time, displacement, velocity, acceleration)
 
     @property
     def residual_structure(self) -> ElasticResidualStructure:
@@ -620,22 +602,18 @@ class ElasticBladeModel:
         """The numbers the residual reads at this operating point and in these modes."""
         return self._residual_data
 
+    @functools.cached_property
+    def _evaluation(self) -> ModelEvaluation:
+        return ModelEvaluation(elastic_residual, self._structure, self._residual_data,
+                               batch_sizes=COMPILED_BATCH_SIZES, reverse_mode=True)
+
     @property
     def _compiled(self):
-        from sim.system.compiled_residual import compiled_residual
+        return self._evaluation.compiled
 
-        return compiled_residual(elastic_residual, self._structure, COMPILED_BATCH_SIZES, reverse_mode=True)
-
-    @functools.cached_property
+    @property
     def _packed_data(self):
-        from sim.system.compiled_residual import PackedData
-
-        return PackedData(self._residual_data)
-
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        state.pop("_packed_data", None)  # rebuilt on first use (holds the pytree layout)
-        return state
+        return self._evaluation.packed
 
     def _kinematics(self, t, q, qd, qdd) -> ElasticKinematics:
         return kinematics(self._structure, self._residual_data, t, q, qd, qdd)
@@ -721,10 +699,6 @@ class ElasticBladeModel:
     def rotor_loads(self, time, displacement, velocity, acceleration) -> RotorLoads:
         """Rotor thrust [N] along the shaft and aerodynamic torque [N m] in the direction of rotation at one state
         (``elastic_rotor_loads``, compiled)."""
-        row = lambda x: np.atleast_2d(np.asarray(x, dtype=float))  # noqa: E731
-        q = row(displacement)
-        from sim.system.compiled_residual import compiled_residual
-
-        loads = compiled_residual(elastic_rotor_loads, self._structure, (1,)).evaluate(
-            self._packed_data, np.atleast_1d(float(time)), q, row(velocity), row(acceleration))
-        return RotorLoads(thrust=float(loads[0, 0]), torque=float(loads[0, 1]))
+        thrust, torque = self._evaluation.evaluate(elastic_rotor_loads, float(time),
+                                                   np.asarray(displacement, dtype=float), velocity, acceleration)
+        return RotorLoads(thrust=float(thrust), torque=float(torque))

@@ -33,6 +33,7 @@ from sim.aerodynamics.section_kinematics import AerodynamicTheory, SectionKinema
 from sim.caveats import Caveat, CaveatKind
 from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout, with_wing_nodes
 from sim.system.hubs import Hub, build_hub
+from sim.system.model_evaluation import ModelEvaluation
 from sim.parameters import HubType, SystemParameters
 from sim.system.rotor_kinematics import (
     RotorFrames,
@@ -288,27 +289,12 @@ class RigidBladeModel:
     # ------------------------------------------------------------------------------------------------ residual
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """R(t, q, qdot, qddot) [N or N m per coordinate]; inputs (n,) or (batch, n), time scalar or (batch,)."""
-        q = np.asarray(displacement, dtype=float)
-        single = q.ndim == 1
-        q = np.atleast_2d(q)
-        qd = np.atleast_2d(np.asarray(velocity, dtype=float))
-        qdd = np.atleast_2d(np.asarray(acceleration, dtype=float))
-        batch = q.shape[0]
-        t = np.broadcast_to(np.asarray(time, dtype=float), (batch,))
-        result = self._compiled.evaluate(self._packed_data, t, q, qd, qdd)
-        return result[0] if single else result
+        return self._evaluation.residual(time, displacement, velocity, acceleration)
 
     def jacobians(self, time, displacement, velocity, acceleration) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact K = dR/dq, C = dR/dqdot, M = dR/dqddot (automatic differentiation of the compiled residual): each
         (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
-        q = np.asarray(displacement, dtype=float)
-        single = q.ndim == 1
-        q = np.atleast_2d(q)
-        qd = np.broadcast_to(np.asarray(velocity, dtype=float), q.shape)
-        qdd = np.broadcast_to(np.asarray(acceleration, dtype=float), q.shape)
-        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        stiffness, damping, mass = self._compiled.jacobians(self._packed_data, t, q, qd, qdd)
-        return (stiffness[0], damping[0], mass[0]) if single else (stiffness, damping, mass)
+        return self._evaluation.jacobians(time, displacement, velocity, acceleration)
 
     @property
     def residual_evaluations_per_jacobian(self) -> int:
@@ -318,29 +304,19 @@ class RigidBladeModel:
     def numpy_residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """The residual evaluated by NumPy from the same source (no compilation): the reference of the compiled
         one, and what one-off evaluations may use."""
-        q = np.atleast_2d(np.asarray(displacement, dtype=float))
-        qd = np.atleast_2d(np.asarray(velocity, dtype=float))
-        qdd = np.atleast_2d(np.asarray(acceleration, dtype=float))
-        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        result = rigid_residual(self._structure, self.residual_data, t, q, qd, qdd)
-        return result[0] if np.ndim(displacement) == 1 else result
+        return self._evaluation.numpy_residual(time, displacement, velocity, acceleration)
+
+    @functools.cached_property
+    def _evaluation(self) -> ModelEvaluation:
+        return ModelEvaluation(rigid_residual, self._structure, self._residual_data)
 
     @property
     def _compiled(self):
-        from sim.system.compiled_residual import compiled_residual
+        return self._evaluation.compiled
 
-        return compiled_residual(rigid_residual, self._structure)
-
-    @functools.cached_property
+    @property
     def _packed_data(self):
-        from sim.system.compiled_residual import PackedData
-
-        return PackedData(self._residual_data)
-
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        state.pop("_packed_data", None)  # rebuilt on first use (holds the pytree layout)
-        return state
+        return self._evaluation.packed
 
     def _kinematics(self, t, q, qd, qdd) -> "_Kinematics":
         return _kinematics(self._structure, self.residual_data, t, q, qd, qdd)
@@ -420,12 +396,9 @@ class RigidBladeModel:
     def rotor_loads(self, time, displacement, velocity, acceleration) -> "RotorLoads":
         """Rotor thrust [N] (along the shaft, forward positive) and aerodynamic torque [N m] (in the direction of
         rotation: positive drives the rotor) at one state (``rigid_rotor_loads``, compiled)."""
-        from sim.system.compiled_residual import compiled_residual
-
-        row = lambda x: np.atleast_2d(np.asarray(x, dtype=float))  # noqa: E731
-        loads = compiled_residual(rigid_rotor_loads, self._structure).evaluate(
-            self._packed_data, np.atleast_1d(float(time)), row(displacement), row(velocity), row(acceleration))
-        return RotorLoads(thrust=float(loads[0, 0]), torque=float(loads[0, 1]))
+        thrust, torque = self._evaluation.evaluate(rigid_rotor_loads, float(time), np.asarray(displacement, dtype=float),
+                                                   velocity, acceleration)
+        return RotorLoads(thrust=float(thrust), torque=float(torque))
 
 
 @dataclass(frozen=True, eq=False)
