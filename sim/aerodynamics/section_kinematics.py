@@ -57,3 +57,8 @@ class AerodynamicTheory(Protocol):
 
     def compressibility_factor(self, speed: np.ndarray) -> np.ndarray:
         """The factor on the lift slope at the section speed ``speed`` [m/s] (1 without a correction)."""
+
+
+def theory_name(theory: type) -> str:
+    """The qualified name of a theory class (module and class): part of a model's cache key."""
+    return f"{theory.__module__}.{theory.__qualname__}"

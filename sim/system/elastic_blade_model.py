@@ -104,6 +104,7 @@ from sim.caveats import Caveat
 from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, elastic_blade_layout, with_wing_nodes
 from sim.errors import WhirlflutterError
 from sim.aerodynamics.quasi_steady import QuasiSteadyThinAerofoil, SectionAerodynamics
+from sim.aerodynamics.section_kinematics import theory_name
 from sim.system.hubs import Hub, build_hub
 from sim.system.model_evaluation import ModelEvaluation
 from sim.parameters import HubType, SystemParameters
@@ -395,7 +396,7 @@ class ElasticBladeModel:
                 ("blade_damping_ratio", self.blade_damping_ratio),
                 ("modes_about_trim_deflection", self.modes_about_trim_deflection),
                 ("wing_element_count", self.wing_element_count),
-                ("aerodynamic_theory", self.aerodynamic_theory.__qualname__))
+                ("aerodynamic_theory", theory_name(self.aerodynamic_theory)))
 
     @property
     def analysed_parameters(self) -> SystemParameters:

@@ -29,7 +29,7 @@ import numpy as np
 
 from sim.system import jets
 from sim.aerodynamics.quasi_steady import QuasiSteadyStrip, SectionAerodynamics
-from sim.aerodynamics.section_kinematics import AerodynamicTheory, SectionKinematics
+from sim.aerodynamics.section_kinematics import AerodynamicTheory, SectionKinematics, theory_name
 from sim.caveats import Caveat, CaveatKind
 from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout, with_wing_nodes
 from sim.system.hubs import Hub, build_hub
@@ -212,7 +212,7 @@ class RigidBladeModel:
     def options(self) -> tuple:
         """The constructor's choices beyond the parameters (they change the analyses: part of a cache key)."""
         return (("vacuum", self.vacuum), ("wing_element_count", self.wing_element_count),
-                ("aerodynamic_theory", self.aerodynamic_theory.__qualname__))
+                ("aerodynamic_theory", theory_name(self.aerodynamic_theory)))
 
     @property
     def analysed_parameters(self) -> SystemParameters:
