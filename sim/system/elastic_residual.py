@@ -181,8 +181,8 @@ def positions(kin: ElasticKinematics, radius, lag, flap, foreshortening=None):
     foreshortening matrices G (P, K, K) of the points (u = -eta^T G eta / 2)."""
     eta = kin.eta
     xp = jets.namespace(eta)
-    axial = xp.zeros(eta.shape[:3] + (radius.size,))
-    axial = axial + xp.stack([radius + 0.0 * axial[0], 0.0 * axial[0], 0.0 * axial[0]])
+    zero = xp.zeros(eta.shape[1:3] + (radius.size,))
+    axial = xp.stack([radius + zero, zero, zero])  # x along the undeformed axis (value, rate, acceleration)
     if foreshortening is not None:
         g0 = jets.einsum("pkl,bml->bmpk", foreshortening, eta[0])
         g1 = jets.einsum("pkl,bml->bmpk", foreshortening, eta[1])
