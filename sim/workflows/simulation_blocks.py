@@ -14,6 +14,8 @@ from typing import Callable
 
 import numpy as np
 
+from sim.errors import deferred_interruptions
+
 DEFAULT_BLOCK_SAMPLES = 256
 """Samples per block: eight revolutions at 32 steps per revolution. Each block becomes one chunk per entity in a
 .rrd; blocks of 64 samples made the file 40 % larger and its writing 3.6 times slower (bench/bench_recording.py)."""
@@ -62,15 +64,19 @@ class BlockStream:
         self._pending_events = sorted(events, key=lambda event: event.time)
         self._condition = condition
         self._buffer: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
-        self.samples_added = 0
+        self._samples_handed_out = 0
+
+    @property
+    def samples_added(self) -> int:
+        """Samples received so far: those handed out in blocks and those buffered."""
+        return self._samples_handed_out + len(self._buffer)
 
     def add(self, time: float, displacement: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> None:
-        """One marched sample (copied)."""
+        """One marched sample (copied). A full buffer is handed out as a block; an interruption while the block is
+        prepared leaves its samples in the buffer (the final block carries them)."""
         self._buffer.append((float(time), np.array(displacement), np.array(velocity), np.array(acceleration)))
-        self.samples_added += 1
         if len(self._buffer) > self._block_samples:
-            samples, self._buffer = self._buffer[:-1], self._buffer[-1:]
-            self._deliver(samples, final=False)
+            self._deliver(len(self._buffer) - 1, final=False)
 
     def finish(self, final_events) -> None:
         """Hand out the samples held back with every remaining event up to the last sample (an event expected
@@ -79,20 +85,25 @@ class BlockStream:
         self._pending_events = sorted([event for event in [*self._pending_events, *final_events]
                                        if event.time <= last + 1e-12], key=lambda event: event.time)
         if self._buffer:
-            samples, self._buffer = self._buffer, []
-            self._deliver(samples, final=True)
+            self._deliver(len(self._buffer), final=True)
 
-    def _deliver(self, samples, *, final: bool) -> None:
-        """Hand ``samples`` out; the stream's state is updated before the callback runs, so an interruption inside
-        it can lose a block but never hand the same samples out twice."""
+    def _deliver(self, count: int, *, final: bool) -> None:
+        """Hand the first ``count`` buffered samples out as one block, exactly once.
+
+        The block is built first without touching the stream's state, so an interruption while it is built (the
+        conditions of every sample) loses nothing: its samples stay buffered. Taking them from the buffer and the
+        callback then run with SIGINT/SIGTERM held back (``sim.errors.deferred_interruptions``): a signal that came
+        meanwhile stops the run after the block was handed out, never between the two.
+        """
+        samples = self._buffer[:count]
         time = np.array([sample[0] for sample in samples])
         conditions = np.array([self._condition(t) for t in time])
         if final:
-            events, self._pending_events = tuple(self._pending_events), []
+            events, remaining = tuple(self._pending_events), []
         else:
             events = tuple(event for event in self._pending_events if event.time <= time[-1])
-            self._pending_events = [event for event in self._pending_events if event.time > time[-1]]
-        self._on_block(SimulationBlock(
+            remaining = [event for event in self._pending_events if event.time > time[-1]]
+        block = SimulationBlock(
             time=time,
             displacement=np.stack([sample[1] for sample in samples]),
             velocity=np.stack([sample[2] for sample in samples]),
@@ -103,4 +114,9 @@ class BlockStream:
             events=events,
             final=final,
             trim=self._trim,
-        ))
+        )
+        with deferred_interruptions():
+            self._buffer = self._buffer[count:]
+            self._samples_handed_out += count
+            self._pending_events = remaining
+            self._on_block(block)

@@ -43,6 +43,114 @@ def test_blocks_partition_the_history_and_deliver_every_event_once(model):
                    for event in block.events)
 
 
+def _stream_of(blocks, condition, block_samples=4):
+    from sim.workflows.simulation_blocks import BlockStream
+
+    return BlockStream(_collect(blocks), block_samples, trim=None, events=[], condition=condition)
+
+
+def _add_samples(stream, times):
+    for t in times:
+        stream.add(t, np.full(2, t), np.zeros(2), np.zeros(2))
+
+
+def test_an_interruption_while_a_block_is_built_loses_no_sample():
+    """A signal that stops the run while a block's conditions are computed leaves the block's samples buffered:
+    the final block carries them, and every sample is handed out exactly once."""
+    interrupted = []
+
+    def condition(time):
+        if time == 2.0 and not interrupted:
+            interrupted.append(time)
+            raise KeyboardInterrupt
+        return 1.0, 0.0, 0.0
+
+    blocks = []
+    stream = _stream_of(blocks, condition)
+    _add_samples(stream, [0.0, 1.0, 2.0, 3.0])
+    with pytest.raises(KeyboardInterrupt):
+        _add_samples(stream, [4.0])  # the fifth sample completes the block [0 .. 3], which is then built
+    assert interrupted == [2.0] and blocks == []
+    _add_samples(stream, [5.0, 6.0])
+    stream.finish([])
+    assert np.array_equal(np.concatenate([block.time for block in blocks]), np.arange(7.0))
+    assert [block.final for block in blocks][-1] and all(not block.final for block in blocks[:-1])
+
+
+def _with_termination_handler(body):
+    """Run ``body`` with SIGTERM raising TerminationRequested (as the command line does) and a second thread alive
+    (as XLA's thread pool is): the kernel may deliver a process signal to any thread that does not block it."""
+    import signal
+    import threading
+
+    from sim.errors import TerminationRequested
+
+    def handle(number, frame):
+        raise TerminationRequested()
+
+    release = threading.Event()
+    other_thread = threading.Thread(target=release.wait, daemon=True)
+    other_thread.start()
+    previous = signal.signal(signal.SIGTERM, handle)
+    try:
+        return body()
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        release.set()
+        other_thread.join()
+
+
+def test_a_signal_during_the_hand_over_stops_the_run_after_the_block_is_handed_out():
+    """SIGTERM sent while the callback writes a block is held back until the callback returns: the block is
+    written whole and counted as handed out (no sample twice, none lost)."""
+    import os
+    import signal
+
+    from sim.errors import TerminationRequested
+    from sim.workflows.simulation_blocks import BlockStream
+
+    written = []
+
+    def writer(block):
+        if not written:
+            os.kill(os.getpid(), signal.SIGTERM)  # arrives in the middle of the write
+            for _ in range(1000):  # bytecodes at which a handler not held back would run
+                pass
+        written.append(block.time.copy())
+
+    stream = BlockStream(writer, 3, trim=None, events=[], condition=lambda time: (1.0, 0.0, 0.0))
+
+    def body():
+        with pytest.raises(TerminationRequested):
+            _add_samples(stream, [0.0, 1.0, 2.0, 3.0, 4.0])
+
+    _with_termination_handler(body)
+    assert [list(times) for times in written] == [[0.0, 1.0, 2.0]] and stream.samples_added == 4
+    stream.finish([])
+    assert np.array_equal(np.concatenate(written), np.arange(4.0))
+
+
+def test_a_signal_held_in_nested_bodies_reaches_the_handler_after_the_outermost():
+    import os
+    import signal
+
+    from sim.errors import TerminationRequested, deferred_interruptions
+
+    steps = []
+
+    def body():
+        with pytest.raises(TerminationRequested):
+            with deferred_interruptions():
+                with deferred_interruptions():
+                    os.kill(os.getpid(), signal.SIGTERM)
+                    steps.append("inner")
+                steps.append("outer")
+            steps.append("after")  # not reached: the signal is raised when the outer body ends
+
+    _with_termination_handler(body)
+    assert steps == ["inner", "outer"]
+
+
 def test_the_final_block_carries_the_amplitude_limit(model):
     blocks = []
     settings = SimulationSettings(3.0, 32, translation_limit=1e-4)

@@ -8,7 +8,6 @@ came, so a command that returns normally after keeping a partial result still ex
 
 from __future__ import annotations
 
-import contextlib
 import signal
 import threading
 
@@ -53,19 +52,4 @@ class InterruptionMonitor:
         if isinstance(exc, KeyboardInterrupt) and self.signal_number is None:
             self.signal_number = signal.SIGTERM if isinstance(exc, TerminationRequested) else signal.SIGINT
         return False
-
-
-@contextlib.contextmanager
-def deferred_interruptions():
-    """Hold SIGINT and SIGTERM back while the body runs (a streaming writer appending a block: the block goes into
-    the file whole or not at all); a signal that came meanwhile is delivered when the body ends. Main thread only;
-    elsewhere the body runs unprotected."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 

@@ -15,11 +15,10 @@ import tomllib
 from pathlib import Path
 
 from sim.config import load_config
-from sim.errors import WhirlflutterError
+from sim.errors import WhirlflutterError, deferred_interruptions
 from sim.system.models import MODEL_NAMES, build_model
 from viz.cli.console import EXIT_INTERRUPTED, report_caveats, step_progress_printer
 from viz.cli.execution_options import wing_element_count
-from viz.cli.interruption import deferred_interruptions
 from viz.cli.outputs import OutputFiles
 
 RAMP_SWEEP_POINTS = 13
