@@ -577,12 +577,12 @@ class ElasticBladeModel:
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """R(t, q, qdot, qddot) [N, N m or N m^(1/2) kg^(-1/2) per coordinate]; inputs (n,) or (batch, n), time a
         scalar or (batch,) (``sim.system.elastic_residual``, compiled)."""
-        return self._evaluation.residual(time, displacement, velocity, acceleration)
+        return self.evaluation.residual(time, displacement, velocity, acceleration)
 
     def jacobians(self, time, displacement, velocity, acceleration):
         """Exact K = dR/dq, C = dR/dqdot, M = dR/dqddot (automatic differentiation of the compiled residual): each
         (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
-        return self._evaluation.jacobians(time, displacement, velocity, acceleration)
+        return self.evaluation.jacobians(time, displacement, velocity, acceleration)
 
     @property
     def residual_evaluations_per_jacobian(self) -> int:
@@ -591,7 +591,7 @@ class ElasticBladeModel:
 
     def numpy_residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """The residual evaluated by NumPy from the same source (no compilation): the reference of the compiled one."""
-        return self._evaluation.numpy_residual(time, displacement, velocity, acceleration)
+        return self.evaluation.numpy_residual(time, displacement, velocity, acceleration)
 
     @property
     def residual_structure(self) -> ElasticResidualStructure:
@@ -604,17 +604,19 @@ class ElasticBladeModel:
         return self._residual_data
 
     @functools.cached_property
-    def _evaluation(self) -> ModelEvaluation:
+    def evaluation(self) -> ModelEvaluation:
+        """The residual as a pure function of its structure and data, compiled, with its Jacobians (what a compiled
+        solver marches)."""
         return ModelEvaluation(elastic_residual, self._structure, self._residual_data,
                                batch_sizes=COMPILED_BATCH_SIZES, reverse_mode=True)
 
     @property
     def _compiled(self):
-        return self._evaluation.compiled
+        return self.evaluation.compiled
 
     @property
     def _packed_data(self):
-        return self._evaluation.packed
+        return self.evaluation.packed
 
     def _kinematics(self, t, q, qd, qdd) -> ElasticKinematics:
         return kinematics(self._structure, self._residual_data, t, q, qd, qdd)
@@ -700,6 +702,6 @@ class ElasticBladeModel:
     def rotor_loads(self, time, displacement, velocity, acceleration) -> RotorLoads:
         """Rotor thrust [N] along the shaft and aerodynamic torque [N m] in the direction of rotation at one state
         (``elastic_rotor_loads``, compiled)."""
-        thrust, torque = self._evaluation.evaluate(elastic_rotor_loads, float(time),
+        thrust, torque = self.evaluation.evaluate(elastic_rotor_loads, float(time),
                                                    np.asarray(displacement, dtype=float), velocity, acceleration)
         return RotorLoads(thrust=float(thrust), torque=float(torque))

@@ -31,6 +31,11 @@ class ModelEvaluation:
         self._options = (batch_sizes, reverse_mode)
 
     @property
+    def reverse_mode(self) -> bool:
+        """The Jacobians by reverse-mode differentiation (``CompiledResidual``)."""
+        return self._options[1]
+
+    @property
     def compiled(self):
         """The compiled residual of ``function`` for ``structure`` (shared by every model of that structure)."""
         from sim.system.compiled_residual import compiled_residual

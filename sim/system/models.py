@@ -21,6 +21,7 @@ import numpy as np
 from sim.caveats import Caveat
 from sim.system.dofs import DofLayout
 from sim.system.hubs import Hub
+from sim.system.model_evaluation import ModelEvaluation
 from sim.errors import WhirlflutterError
 from sim.parameters import SystemParameters
 from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel, RotorLoads, SceneGeometry
@@ -50,6 +51,9 @@ class ProprotorModel(Protocol):
     """The hub type (``sim.system.hubs``): its coordinates, root flap map and springs."""
     aerodynamic_theory: type
     """The blade section theory (``sim.aerodynamics.section_kinematics.AerodynamicTheory``), part of ``options``."""
+    evaluation: ModelEvaluation
+    """The residual as a pure function of a structure and data, compiled with its exact Jacobians
+    (``sim.system.model_evaluation``): what a compiled solver marches."""
 
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray: ...
 

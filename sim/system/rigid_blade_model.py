@@ -289,12 +289,12 @@ class RigidBladeModel:
     # ------------------------------------------------------------------------------------------------ residual
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """R(t, q, qdot, qddot) [N or N m per coordinate]; inputs (n,) or (batch, n), time scalar or (batch,)."""
-        return self._evaluation.residual(time, displacement, velocity, acceleration)
+        return self.evaluation.residual(time, displacement, velocity, acceleration)
 
     def jacobians(self, time, displacement, velocity, acceleration) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact K = dR/dq, C = dR/dqdot, M = dR/dqddot (automatic differentiation of the compiled residual): each
         (n, n) for one state, (batch, n, n) for inputs (batch, n); ``time`` a scalar or (batch,)."""
-        return self._evaluation.jacobians(time, displacement, velocity, acceleration)
+        return self.evaluation.jacobians(time, displacement, velocity, acceleration)
 
     @property
     def residual_evaluations_per_jacobian(self) -> int:
@@ -304,19 +304,21 @@ class RigidBladeModel:
     def numpy_residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """The residual evaluated by NumPy from the same source (no compilation): the reference of the compiled
         one, and what one-off evaluations may use."""
-        return self._evaluation.numpy_residual(time, displacement, velocity, acceleration)
+        return self.evaluation.numpy_residual(time, displacement, velocity, acceleration)
 
     @functools.cached_property
-    def _evaluation(self) -> ModelEvaluation:
+    def evaluation(self) -> ModelEvaluation:
+        """The residual as a pure function of its structure and data, compiled, with its Jacobians (what a compiled
+        solver marches)."""
         return ModelEvaluation(rigid_residual, self._structure, self._residual_data)
 
     @property
     def _compiled(self):
-        return self._evaluation.compiled
+        return self.evaluation.compiled
 
     @property
     def _packed_data(self):
-        return self._evaluation.packed
+        return self.evaluation.packed
 
     def _kinematics(self, t, q, qd, qdd) -> "_Kinematics":
         return _kinematics(self._structure, self.residual_data, t, q, qd, qdd)
@@ -396,7 +398,7 @@ class RigidBladeModel:
     def rotor_loads(self, time, displacement, velocity, acceleration) -> "RotorLoads":
         """Rotor thrust [N] (along the shaft, forward positive) and aerodynamic torque [N m] (in the direction of
         rotation: positive drives the rotor) at one state (``rigid_rotor_loads``, compiled)."""
-        thrust, torque = self._evaluation.evaluate(rigid_rotor_loads, float(time), np.asarray(displacement, dtype=float),
+        thrust, torque = self.evaluation.evaluate(rigid_rotor_loads, float(time), np.asarray(displacement, dtype=float),
                                                    velocity, acceleration)
         return RotorLoads(thrust=float(thrust), torque=float(torque))
 

@@ -24,8 +24,10 @@ import numpy as np
 from sim.config import load_config, load_config_text
 from sim.errors import SimulationError
 from sim.solvers.explicit_runge_kutta import ClassicalRungeKutta4
+from sim.solvers.compiled_generalized_alpha import CompiledGeneralizedAlpha, CompiledProblem
 from sim.solvers.generalized_alpha import GeneralizedAlpha
 from sim.solvers.linearization import model_scales
+from sim.system.dofs import DofKind
 from sim.system.rigid_blade_model import OperatingPoint
 from sim.workflows.simulation_blocks import DEFAULT_BLOCK_SAMPLES, BlockStream, SimulationBlock
 from sim.solvers.time_integration import StopReason, TimeHistory, WorkCounters, march
@@ -123,7 +125,12 @@ class Integrator(Enum):
 class SimulationSettings:
     """Numerical settings: ``steps_per_revolution`` fixed steps, ``revolutions`` to march, the ``integrator``,
     generalised-alpha ``spectral_radius_at_infinity``, amplitude limits of the perturbation (translations [m], angles
-    [rad]) that stop the run, and ``record_every`` step."""
+    [rad]) that stop the run, and ``record_every`` step.
+
+    ``reuse_jacobians``: keep the implicit step's Jacobians per azimuth step where the equations are periodic (a
+    constant schedule). ``compiled_march``: march those generalised-alpha runs in compiled chunks
+    (``sim.solvers.compiled_generalized_alpha``: the same scheme and tests, no line search); a run with a ramp or
+    what-if changes is marched by the Python stepper, and says so in an event."""
 
     revolutions: float
     steps_per_revolution: int
@@ -133,6 +140,7 @@ class SimulationSettings:
     record_every: int = 1
     integrator: Integrator = Integrator.GENERALIZED_ALPHA
     reuse_jacobians: bool = True
+    compiled_march: bool = True
 
     def __post_init__(self) -> None:
         if not (self.revolutions > 0 and math.isfinite(self.revolutions)):
@@ -180,6 +188,8 @@ class SimulationResult:
     events: tuple[SimulationEvent, ...]
     config_toml: str
     settings: SimulationSettings
+    compiled_march: bool
+    """Marched in compiled chunks (``sim.solvers.compiled_generalized_alpha``); False: by a Python stepper."""
 
     @property
     def perturbation(self) -> np.ndarray:
@@ -212,7 +222,7 @@ class _ScheduledSystem:
     With a constant schedule the equations are periodic in the azimuth, so the iteration matrix of an implicit step
     changes with the azimuth but repeats every revolution: ``jacobians`` keeps the model's Jacobians (exact or finite
     differences, ``ProprotorModel.jacobians``) per azimuth step and answers a later request at the same azimuth from the cache while the state is
-    within ``JACOBIAN_REUSE_DISTANCE`` of the cached one (translations in units of R, angles in rad, rates per
+    within ``JACOBIAN_REUSE_DISTANCE`` of the cached one (in the units of ``reuse_scales``, rates per
     Omega); a second request within the same step (the solver found the matrix too poor) always computes a fresh one.
     The residual itself, and hence the solution, is not affected: only the Newton iteration matrix is.
     """
@@ -232,7 +242,7 @@ class _ScheduledSystem:
         self._periodic_steps = periodic_steps
         self._step = step
         self._cache: dict[int, tuple[np.ndarray, np.ndarray, object]] = {}
-        self._scale = model_scales(model)
+        self._scale = reuse_scales(model)
         self._rate_scale = self._scale * model.parameters.rotor.rotational_speed
         self.computed = 0
         self.reused = 0
@@ -302,6 +312,21 @@ class _ScheduledSystem:
                 result = np.array(result, copy=True)
                 result[..., self._forcing_dof] -= force
         return result
+
+
+def reuse_scales(model) -> np.ndarray:
+    """The size of each coordinate in the distance that decides whether kept Jacobians serve a state: the rotor
+    radius R for translations [m], 1 for angles [rad] (``model_scales``), and R sqrt(m_b) for a mass-normalised blade
+    mode [kg^1/2 m] (Phi^T M Phi = I, so eta = R sqrt(m_b) is a deflection of the order of R on a blade of mass
+    m_b = integral of m dr)."""
+    scale = model_scales(model).astype(float)
+    modes = [k for k, dof in enumerate(model.layout.dofs) if dof.kind is DofKind.BLADE_MODE]
+    if modes:
+        table = model.parameters.blade.section_table
+        radius = model.parameters.rotor.radius
+        blade_mass = float(np.trapezoid(table.mass_per_length, table.radius_fraction * radius))
+        scale[modes] = radius * math.sqrt(blade_mass)
+    return scale
 
 
 def simulate(
@@ -414,10 +439,23 @@ def simulate(
                     f" > {limits[worst]:.4g} {unit} at t = {time:.4f} s")
         return None
 
+    tangent_reuse = None
     if settings.integrator is Integrator.RUNGE_KUTTA_4:
         solver = ClassicalRungeKutta4()
     else:
         solver = GeneralizedAlpha(spectral_radius_at_infinity=settings.spectral_radius_at_infinity)
+        if settings.compiled_march and periodic:
+            scale = reuse_scales(trim.model)
+            problem = CompiledProblem(
+                evaluation=system.model_at(0.0).evaluation, forcing_coordinate=forcing_dof, forcing=forcing,
+                periodic_steps=settings.steps_per_revolution, displacement_scale=scale, velocity_scale=scale * omega,
+                reuse_distance=_ScheduledSystem.JACOBIAN_REUSE_DISTANCE)
+            tangent_reuse = problem.tangent_reuse
+            solver = CompiledGeneralizedAlpha(solver, problem)
+        elif settings.compiled_march:
+            why = ("a varying schedule (inflow ramp or what-if change) has no periodic iteration matrices"
+                   if settings.reuse_jacobians else "reuse_jacobians is off")
+            events.append(SimulationEvent(0.0, EventType.INFO, f"marched by the Python stepper, not compiled: {why}"))
 
     def condition(time: float) -> tuple[float, float, float]:
         point = system.model_at(time).operating_point
@@ -466,11 +504,14 @@ def simulate(
         stop_reason=history.stop_reason,
         stop_message=history.stop_message,
         counters=history.counters,
-        jacobian_reuse=system.reuse_counters(),
+        jacobian_reuse=system.reuse_counters() if tangent_reuse is None else JacobianReuse(
+            system.computed + tangent_reuse.computed, system.reused + tangent_reuse.reused,
+            (system.computed + tangent_reuse.computed) * model.residual_evaluations_per_jacobian),
         solver=history.solver,
         events=tuple(sorted(events, key=lambda e: e.time)),
         config_toml=config_toml,
         settings=settings,
+        compiled_march=tangent_reuse is not None,
     )
 
 

@@ -38,6 +38,9 @@ def add_parser(commands) -> None:
                                "ramp:START:STOP[:RAMP_REVS] (then held at STOP)")
     simulate.add_argument("--revs", type=float, default=20.0, help="revolutions to simulate")
     simulate.add_argument("--steps-per-rev", type=int, default=64)
+    simulate.add_argument("--python-march", action="store_true",
+                          help="march with the Python generalised-alpha stepper (backtracking line search, for strongly "
+                               "nonlinear steps) instead of compiled chunks of steps")
     simulate.add_argument("--translation-limit", type=float, default=1.0, help="amplitude limit [m]")
     simulate.add_argument("--rotation-limit", type=float, default=0.5, help="amplitude limit [rad]")
     simulate.add_argument("--deflection-scale", type=float, default=20.0,
@@ -113,7 +116,8 @@ def run(arguments) -> int:
         if not value > 0:
             raise WhirlflutterError(f"{option} {value:g}: must be positive (1 = true scale)")
     settings = SimulationSettings(revolutions=arguments.revs, steps_per_revolution=arguments.steps_per_rev,
-                                  translation_limit=arguments.translation_limit, rotation_limit=arguments.rotation_limit)
+                                  translation_limit=arguments.translation_limit, rotation_limit=arguments.rotation_limit,
+                                  compiled_march=not arguments.python_march)
     changes = tuple(parse_change(text) for text in arguments.change)
     for change in changes:  # a bad key or a change outside the run fails before anything is computed or written
         changed_parameters(loaded.merged_toml, change.overrides)
@@ -164,8 +168,10 @@ def run(arguments) -> int:
             recordings.close(result)
         written = outputs.commit()
     revolutions = result.revolution[-1]
+    marched = "compiled" if result.compiled_march else "Python stepper"
     print(f"{model.name}-blade simulation: {revolutions:.2f} revolutions in {elapsed:.2f} s "
-          f"({revolutions / elapsed:.1f} rev/s), {result.counters.steps} steps; stopped: {result.stop_message}")
+          f"({revolutions / elapsed:.1f} rev/s, {marched}), {result.counters.steps} steps; stopped: "
+          f"{result.stop_message}")
     for event in result.events:
         print(f"  t = {event.time:8.4f} s  {event.kind.value:<22} {event.text}")
     report_caveats(result.trim.caveats)

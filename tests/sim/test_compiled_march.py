@@ -1,0 +1,141 @@
+"""The generalized-α march in compiled chunks against the Python stepper of the same scheme (two independent
+implementations: the compiled one keeps an iteration matrix per azimuth step and has no line search, so only the
+Newton path differs): equal trajectories to the Newton tolerance and visibly different ones when the compiled march
+is given a loose tolerance, the same numbers twice, a Newton failure reported with its remedy, an interruption
+that keeps the steps of the chunks done, and the runs that are not compiled say so."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sim.config import load_config
+from sim.errors import SimulationError
+from sim.solvers.compiled_generalized_alpha import CompiledGeneralizedAlpha, CompiledProblem
+from sim.solvers.generalized_alpha import GeneralizedAlpha
+from sim.solvers.time_integration import NewtonOptions, StopReason, march
+from sim.solvers.trim import trim_windmill
+from sim.system.models import build_model
+from sim.workflows.simulation import (
+    EventType,
+    InflowRamp,
+    SimulationSettings,
+    TipImpulse,
+    reuse_scales,
+    simulate,
+)
+
+STEPS_PER_REVOLUTION = 32
+# the Newton tests stop at 1e-8 of |q| per step (NewtonOptions); the two Newton paths then differ by ~1e-9 of the
+# response over a few hundred steps (measured, both models), far below this bound and far above rounding
+NEWTON_AGREEMENT = 1e-6
+
+
+@pytest.fixture(scope="module")
+def rigid():
+    return build_model(load_config().parameters, "rigid")
+
+
+def _difference_over_response(first, second, reference):
+    """max |first - second| over max |second - q_0| per coordinate, the largest over the coordinates that move."""
+    response = np.max(np.abs(second - reference), axis=0)
+    moving = response > 1e-9 * np.max(response)
+    return float(np.max(np.max(np.abs(first - second), axis=0)[moving] / response[moving]))
+
+
+def _both_marches(model, perturbation, revolutions=4.0):
+    settings = dict(revolutions=revolutions, steps_per_revolution=STEPS_PER_REVOLUTION)
+    compiled = simulate(model, 1.0, perturbation, SimulationSettings(**settings))
+    stepper = simulate(model, 1.0, perturbation, SimulationSettings(**settings, compiled_march=False))
+    return compiled, stepper
+
+
+def test_the_compiled_march_follows_the_python_stepper_to_the_newton_tolerance(rigid):
+    compiled, stepper = _both_marches(rigid, TipImpulse("x_h", 800.0, 0.01))
+    assert compiled.compiled_march and "compiled" in compiled.solver
+    assert not stepper.compiled_march and "compiled" not in stepper.solver
+    assert compiled.stop_reason is stepper.stop_reason is StopReason.COMPLETED
+    assert np.array_equal(compiled.time, stepper.time)
+    for name in ("displacement", "velocity", "acceleration"):
+        assert _difference_over_response(getattr(compiled, name), getattr(stepper, name),
+                                         getattr(stepper, name)[0]) < NEWTON_AGREEMENT, name
+    # the kept matrices serve most steps after the first revolution, with fewer Newton iterations than the stepper
+    assert compiled.jacobian_reuse.reused > 2 * compiled.jacobian_reuse.computed
+    assert compiled.counters.newton_iterations < stepper.counters.newton_iterations
+
+
+def test_the_elastic_model_marched_compiled_follows_the_python_stepper(rigid):
+    elastic = build_model(load_config().parameters, "elastic")
+    compiled, stepper = _both_marches(elastic, TipImpulse("alpha_h", 300.0, 0.01), revolutions=2.0)
+    assert "compiled" in compiled.solver
+    for name in ("displacement", "velocity"):
+        assert _difference_over_response(getattr(compiled, name), getattr(stepper, name),
+                                         getattr(stepper, name)[0]) < NEWTON_AGREEMENT, name
+
+
+def _direct_marches(model, newton: NewtonOptions, steps: int = 3 * STEPS_PER_REVOLUTION, forcing=None):
+    """The compiled and the Python march of the trimmed model from a 2 cm wing-tip and 0.01 rad teeter offset."""
+    trim = trim_windmill(model, 1.0)
+    omega = model.parameters.rotor.rotational_speed
+    step = 2.0 * math.pi / omega / STEPS_PER_REVOLUTION
+    start = trim.displacement.copy()
+    start[model.layout.index("x_h")] += 0.02
+    start[model.layout.index("teeter")] += 0.01
+    scale = reuse_scales(trim.model)
+    problem = CompiledProblem(trim.model.evaluation, None if forcing is None else 0,
+                              (lambda time: 0.0) if forcing is None else forcing, STEPS_PER_REVOLUTION, scale,
+                              scale * omega, 0.05)
+    compiled = march(trim.model, initial_time=0.0, initial_displacement=start,
+                     initial_velocity=np.zeros(model.dimension), step=step, step_count=steps,
+                     solver=CompiledGeneralizedAlpha(GeneralizedAlpha(0.9, newton=newton), problem))
+    return compiled, start, trim, step
+
+
+def test_a_loose_newton_tolerance_in_the_compiled_march_shows_in_the_comparison(rigid):
+    """The agreement above measures Newton convergence: at relative tolerance 1e-3 the compiled march leaves the
+    stepper's trajectory by more than the bound, at the default it stays within."""
+    tight, start, trim, step = _direct_marches(rigid, NewtonOptions())
+    loose, _, _, _ = _direct_marches(rigid, NewtonOptions(relative_tolerance=1e-3, absolute_tolerance=1e-6))
+    stepper = march(trim.model, initial_time=0.0, initial_displacement=start,
+                    initial_velocity=np.zeros(rigid.dimension), step=step, step_count=3 * STEPS_PER_REVOLUTION,
+                    solver=GeneralizedAlpha(0.9))
+    assert _difference_over_response(tight.displacement, stepper.displacement, start) < NEWTON_AGREEMENT
+    assert _difference_over_response(loose.displacement, stepper.displacement, start) > NEWTON_AGREEMENT
+
+
+def test_the_compiled_march_gives_the_same_numbers_twice(rigid):
+    first, _, _, _ = _direct_marches(rigid, NewtonOptions())
+    second, _, _, _ = _direct_marches(rigid, NewtonOptions())
+    assert np.array_equal(first.displacement, second.displacement)
+    assert np.array_equal(first.acceleration, second.acceleration)
+
+
+def test_a_step_that_does_not_converge_is_a_newton_failure_with_its_remedy(rigid):
+    with pytest.raises(SimulationError, match="the first step failed.*no line search.*compiled_march=False"):
+        _direct_marches(rigid, NewtonOptions(max_iterations=1))
+
+
+def test_an_interruption_keeps_the_steps_of_the_chunks_marched(rigid):
+    """A Ctrl-C while the forcing of the third chunk is prepared (Python, between compiled chunks) stops the march
+    after the 64 steps of two chunks (32 steps each), equal to the first 64 steps of the uninterrupted run."""
+    step = 2.0 * math.pi / rigid.parameters.rotor.rotational_speed / STEPS_PER_REVOLUTION
+
+    def forcing(time):
+        if time > 70 * step:
+            raise KeyboardInterrupt
+        return 0.0
+
+    interrupted, start, trim, _ = _direct_marches(rigid, NewtonOptions(), forcing=forcing)
+    whole, _, _, _ = _direct_marches(rigid, NewtonOptions(), forcing=lambda time: 0.0)
+    assert interrupted.stop_reason is StopReason.INTERRUPTED
+    assert len(interrupted.time) == 65
+    assert np.array_equal(interrupted.displacement, whole.displacement[:65])
+
+
+def test_a_ramp_is_marched_by_the_python_stepper_and_says_so(rigid):
+    run = simulate(rigid, 1.0, InflowRamp(1.0, 1.02), SimulationSettings(0.5, STEPS_PER_REVOLUTION))
+    assert not run.compiled_march and "compiled" not in run.solver
+    notes = [event.text for event in run.events if event.kind is EventType.INFO]
+    assert any("marched by the Python stepper, not compiled" in text for text in notes), notes
