@@ -8,7 +8,7 @@ a fresh Python process measures, per blade model:
   - one Floquet point at lambda = 1.2 (trim + linearisation + monodromy + labels: ``sim.solvers.stability.analyze_point``),
     median of several;
   - the nonlinear simulation at 64 steps per revolution (generalised-alpha, a tip impulse), revolutions per second of
-    wall time after the trim;
+    wall time after the trim, in a short run (3 revolutions, 1 elastic) and in one of 20 (5 elastic);
 after one warm-up of each (its time, including any compilation or loading of compiled code, is printed apart).
 Processes of the two trees alternate ``--repeats`` times, so both see the same load on a shared machine; the
 figures are the medians over the repeats, the ratios reference / this tree of the medians. The critical inflow
@@ -74,6 +74,13 @@ trim_start = time.perf_counter()
 trim_windmill(model, 1.0)
 trim = time.perf_counter() - trim_start
 out["revolutions_per_second"] = revolutions / max(total - trim, 1e-9)
+# a run of the CLI's default length (20 revolutions; 5 for the elastic model): iteration matrices kept per azimuth
+# step are evaluated in the first revolution and serve the later ones
+long_revolutions = 20.0 if name == "rigid" else 5.0
+run_start = time.perf_counter()
+simulate(model, 1.0, TipImpulse("x_h", 800.0, 0.01), SimulationSettings(long_revolutions, 64),
+         config_toml=loaded.merged_toml)
+out["revolutions_per_second_long"] = long_revolutions / max(time.perf_counter() - run_start - trim, 1e-9)
 print("RESULT " + json.dumps(out))
 '''
 
@@ -114,12 +121,13 @@ def main() -> None:
                    for label, runs in results.items()}
         rows = (("baseline sweep, 156 points [s]", "sweep"), ("one Floquet point at 1.2 [ms]", "point"),
                 ("simulation at 64 steps/rev [rev/s]", "revolutions_per_second"),
+                ("the same, 20 revs (elastic 5) [rev/s]", "revolutions_per_second_long"),
                 ("first point incl. compile/load [s]", "warm_up_point"),
                 ("first simulation incl. compile/load [s]", "warm_up_simulation"))
         for title, key in rows:
             scale = 1e3 if key == "point" else 1.0
             reference, current = medians["reference"][key] * scale, medians["this tree"][key] * scale
-            ratio = current / reference if key == "revolutions_per_second" else reference / current
+            ratio = current / reference if key.startswith("revolutions_per_second") else reference / current
             print(f"  {title:42s} reference {reference:9.3f}   this tree {current:9.3f}   speed-up {ratio:6.2f}x")
         for label, runs in results.items():
             print(f"  critical inflow ratios, {label}: " + ", ".join(f"{k} {v:.5f}" for k, v in
