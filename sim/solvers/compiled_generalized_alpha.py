@@ -209,7 +209,7 @@ def _chunk_program(residual, structure, layout, reverse_mode: bool, dimension: i
     import jax
     import jax.numpy as jnp
 
-    from sim.system.compiled_residual import _exported, _unpacked
+    from sim.system.compiled_residual import _exported, _unpacked, residual_name
 
     differentiate = jax.jacrev if reverse_mode else jax.jacfwd
 
@@ -314,6 +314,7 @@ def _chunk_program(residual, structure, layout, reverse_mode: bool, dimension: i
                  jax.ShapeDtypeStruct((chunk_steps,), jnp.int64))
     identity = ("generalized-alpha chunk", residual.__module__, residual.__qualname__, repr(structure),
                 str(layout[0]), layout[1], bool(reverse_mode), n, periods, chunk_steps)
-    exported, _ = _exported(chunk, identity, arguments)
+    exported, _ = _exported(chunk, identity, arguments,
+                            f"the time march of the {residual_name(residual.__qualname__)} ({n} coordinates)")
     function = chunk if exported is None else exported.call
     return jax.jit(function).lower(*arguments).compile()

@@ -24,6 +24,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import inspect
+import logging
 import math
 import os
 import time
@@ -53,6 +54,15 @@ jax.config.update("jax_cpu_enable_async_dispatch", False)
 jax.config.update("jax_compilation_cache_dir", str(compilation_cache_directory()))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
 jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+
+COMPILE_LOG = logging.getLogger("whirlflutter.compile")
+"""Where a compilation that traces the source (seconds to a minute) is announced; the command line shows it."""
+
+
+def residual_name(qualified_name: str) -> str:
+    """``rigid_residual`` -> ``rigid residual`` (the name of a residual function in a message)."""
+    return qualified_name.replace("_", " ")
+
 
 _PYTREE_DATACLASSES: set[type] = set()
 """The dataclasses in residual data known to JAX as pytrees (JAX's own registry is per process, so is this)."""
@@ -156,7 +166,10 @@ class CompiledResidual:
             identity = self._identity + (kind, str(layout[0]), layout[1], packed.classes,
                                          tuple(a.shape for a in arguments))
             if all(digest is not None for _, digest in packed.classes):
-                exported, traced = _exported(function, identity, (packed.vector,) + tuple(arguments))
+                exported, traced = _exported(function, identity, (packed.vector,) + tuple(arguments),
+                                             ("the " if kind == "residual" else "the Jacobians of the ")
+                                             + f"{residual_name(self._identity[1])} for batches of "
+                                             f"{len(arguments[0])}")
             else:
                 exported, traced = None, True
             self.traced += traced
@@ -203,12 +216,13 @@ class CompiledResidual:
         return np.asarray(stiffness)[:count], np.asarray(damping)[:count], np.asarray(mass)[:count]
 
 
-def _exported(function, identity: tuple, arguments):
+def _exported(function, identity: tuple, arguments, description: str):
     """(exported, traced): the exported (traced and lowered) form of ``function`` at ``arguments``' shapes from the
     disk cache (``exported_directory``), traced and written there first if absent; None where JAX cannot serialize
     it (no ``flatbuffers``: then the caller traces the function itself). The file name is a hash of the function,
     its structure, the shapes, the JAX version and the source of ``sim`` and ``ident``, so that changed code is never
-    loaded from an old file; an unreadable file is replaced."""
+    loaded from an old file; an unreadable file is replaced. Tracing (the slow first use on a machine or after a
+    change of the code) is announced on the ``whirlflutter.compile`` logger with ``description``."""
     try:
         from jax import export
     except ImportError:
@@ -221,6 +235,8 @@ def _exported(function, identity: tuple, arguments):
         pass
     except Exception:  # a truncated or foreign file: replaced below  # noqa: BLE001
         path.unlink(missing_ok=True)
+    COMPILE_LOG.info("compiling %s: once per machine and code version, kept in %s", description,
+                     compilation_cache_directory())
     try:
         exported = export.export(jax.jit(function))(*arguments)
         payload = exported.serialize()

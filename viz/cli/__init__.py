@@ -23,7 +23,7 @@ from viz.cli import (
     sweep_command,
     view_command,
 )
-from viz.cli.console import EXIT_INTERRUPTED, ArgumentParser, note
+from viz.cli.console import EXIT_INTERRUPTED, ArgumentParser, compile_notes, note
 from viz.cli.interruption import InterruptionMonitor
 
 COMMANDS = (sweep_command, simulate_command, crosscheck_command, identify_command, study_command, compare_command,
@@ -42,7 +42,7 @@ def build_parser() -> ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     arguments = parser.parse_args(argv)
-    with InterruptionMonitor() as monitor:
+    with InterruptionMonitor() as monitor, compile_notes():
         try:
             if getattr(arguments, "model", None) == "elastic":
                 note(ELASTIC_NOTE)

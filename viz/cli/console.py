@@ -6,6 +6,8 @@ Results go to stdout; progress, warnings and notes go to stderr, so that a comma
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
 import sys
 import time
 from typing import Callable, TextIO
@@ -30,6 +32,28 @@ def warn(text: str) -> None:
 def note(text: str) -> None:
     sys.stderr.write(f"whirl: note: {text}\n")
     sys.stderr.flush()
+
+
+@contextlib.contextmanager
+def compile_notes(stream: TextIO | None = None):
+    """Show the announcements of slow compilations (``sim.system.compiled_residual.COMPILE_LOG``: the first use of a
+    residual or time march on a machine, seconds to a minute of silence otherwise) as notes while the body runs, on
+    a terminal only (like the progress lines: a log file or a pipe keeps the command's own output)."""
+    stream = sys.stderr if stream is None else stream
+    if not stream.isatty():
+        yield
+        return
+    logger = logging.getLogger("whirlflutter.compile")
+    handler = logging.StreamHandler(stream)
+    handler.setFormatter(logging.Formatter("whirl: note: %(message)s"))
+    previous_level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(previous_level)
 
 
 def progress_printer(label: str, quantity: str, *, stream: TextIO | None = None, value_format: str = ".3f"
