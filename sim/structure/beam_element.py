@@ -150,9 +150,12 @@ _HERMITE_COEFFICIENTS = _frozen(
 
 
 def _evaluate(coefficients: np.ndarray, xi: np.ndarray, derivative: int) -> np.ndarray:
-    """Values of d^k/dxi^k of each polynomial (rows of ``coefficients``) at ``xi``: shape xi.shape + (rows,)."""
-    rows = [np.polynomial.polynomial.polyder(row, derivative) if derivative else row for row in coefficients]
-    return np.stack([np.polynomial.polynomial.polyval(xi, row) for row in rows], axis=-1)
+    """Values of d^k/dxi^k of each polynomial (rows of ``coefficients``) at ``xi``: shape xi.shape + (rows,). All rows
+    at once (Horner's rule on the columns; the same arithmetic as row by row)."""
+    columns = coefficients.T
+    if derivative:
+        columns = np.polynomial.polynomial.polyder(columns, derivative, axis=0)
+    return np.moveaxis(np.polynomial.polynomial.polyval(xi, columns), 0, -1)
 
 
 @dataclass(frozen=True, eq=False)

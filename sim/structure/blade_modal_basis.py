@@ -14,7 +14,7 @@ import numpy as np
 from scipy.linalg import eigh
 
 from sim.structure.beam_element import gauss_legendre_on_interval
-from sim.structure.blade_fe_sampling import BladeQuadrature, blade_beam, sample_fields, section_about_mass_centre
+from sim.structure.blade_fe_sampling import BladeBeams, BladeQuadrature, sample_fields
 from sim.structure.blade_strain_energy import coupling_tangent_stiffness
 from sim.errors import WhirlflutterError
 from sim.structure.rotating_beam import (
@@ -22,7 +22,6 @@ from sim.structure.rotating_beam import (
     RotatingBeamModel,
     blade_control_pitch,
     pitch_bearing_radius,
-    xv15_section_properties,
 )
 
 _KINDS = (ModeKind.LAG, ModeKind.FLAP, ModeKind.TORSION)
@@ -113,12 +112,16 @@ class BladeModalBasis:
 
     @classmethod
     def build(cls, parameters, collective, mode_count, torsion_mode_count, element_count, quadrature: BladeQuadrature,
-              deflection: np.ndarray | None = None, shapes: np.ndarray | None = None):
+              deflection: np.ndarray | None = None, shapes: np.ndarray | None = None,
+              beams: BladeBeams | None = None):
         """The lowest ``mode_count - torsion_mode_count`` mainly flap-lag modes and the lowest ``torsion_mode_count``
         mainly torsion modes (classified by the kinetic energy of each field), in ascending frequency; with an FE
         ``deflection`` (the trim shape), the modes of the tangent stiffness about it (the bending-torsion coupling's
-        Hessian added to K_s)."""
-        beam = blade_beam(parameters, collective, element_count)
+        Hessian added to K_s). ``beams``: the FE of ``parameters`` at every collective (``BladeBeams``), instead of
+        assembling it here."""
+        if beams is None:
+            beams = BladeBeams.assembled(parameters, element_count)
+        beam = beams.full_section(collective)
         structural = (beam.elastic_stiffness + beam.tension_stiffness + beam.propeller_moment_stiffness
                       + beam.mass_centre_offset_stiffness + beam.tension_centre_offset_stiffness)
         coupling_pitch = quadrature.coupling_pretwist + blade_control_pitch(parameters, collective).at(
@@ -128,7 +131,7 @@ class BladeModalBasis:
                                                                   collective)
         if shapes is not None:  # a given Ritz basis (FE DOF vectors): the same coordinates on another structure
             return cls._from_shapes(parameters, collective, beam, structural, shapes, quadrature, coupling_pitch,
-                                    deflection is not None)
+                                    deflection is not None, beams)
         reduced_size = beam.reduced(beam.mass).shape[0]
         candidates = min(reduced_size, 4 * mode_count)
         values, vectors = eigh(beam.reduced(structural), beam.reduced(beam.mass), subset_by_index=(0, candidates - 1))
@@ -151,11 +154,11 @@ class BladeModalBasis:
         dominant = np.argmax(np.abs(tip_motion), axis=0)
         shapes = shapes * np.sign(tip_motion[dominant, np.arange(mode_count)])  # sign: the largest tip motion > 0
         return cls._from_shapes(parameters, collective, beam, structural, shapes, quadrature, coupling_pitch,
-                                deflection is not None, values)
+                                deflection is not None, beams, values)
 
     @classmethod
     def _from_shapes(cls, parameters, collective, beam, structural, shapes, quadrature, coupling_pitch, about_deflection,
-                     eigenvalues=None):
+                     beams: BladeBeams, eigenvalues=None):
         """The basis of the FE shapes (DOFs, K) on ``beam``; without ``eigenvalues`` (a Ritz basis carried to another
         structure) the frequencies are the Rayleigh quotients of the shapes. The axial FE DOFs are dropped (set to
         zero): the residual has no axial motion besides the foreshortening, so no part of the linear structure may
@@ -174,9 +177,8 @@ class BladeModalBasis:
             for d in (beam.field_dofs(kind) for kind in _KINDS)
         ], axis=1)
         kinds = tuple(_KINDS[i] for i in np.argmax(energies, axis=1))
-        full_section = xv15_section_properties(parameters)
-        section = section_about_mass_centre(full_section)  # the residual's linear part: inertia about the c.g.
-        remainder = beam if section is full_section else blade_beam(parameters, collective, beam.element_count, section)
+        # the residual's linear part: inertia about the mass centre
+        remainder = beam if beams.same_sections else beams.about_mass_centre(collective)
         torsion = beam.field_dofs(ModeKind.TORSION)
         torsion_mass = shapes[torsion].T @ remainder.mass[np.ix_(torsion, torsion)] @ shapes[torsion]
         point_radius, point_mass = quadrature.point_radius, quadrature.point_mass
@@ -190,8 +192,7 @@ class BladeModalBasis:
         foreshortening = _foreshortening_matrices(beam, shapes, quadrature.edges, point_radius)
         structure, loads = [], []
         for shift in (0.0, 0.25 * math.pi, 0.5 * math.pi):
-            pitched = remainder if shift == 0.0 else blade_beam(parameters, collective + shift, beam.element_count,
-                                                                section)
+            pitched = remainder if shift == 0.0 else beams.about_mass_centre(collective + shift)
             structure.append(shapes.T @ (pitched.elastic_stiffness + pitched.propeller_moment_stiffness) @ shapes)
             loads.append(shapes.T @ pitched.propeller_moment_load)
 

@@ -95,6 +95,7 @@ from sim.structure.blade_fe_sampling import (
     COUPLING_QUADRATURE_POINTS,
     DEFAULT_ELEMENT_COUNT,
     MASS_QUADRATURE_POINTS,
+    BladeBeams,
     BladeQuadrature,
     blade_beam,
     sample_fields,
@@ -231,10 +232,15 @@ class _SharedData:
         self.aerodynamics = section_aerodynamics(parameters, aerodynamic_theory)
         self._parameters = parameters
 
+    @functools.cached_property
+    def beams(self) -> BladeBeams:
+        """The blade FE at any collective (the modes are rebuilt about each trim deflection at its collective)."""
+        return BladeBeams.from_families(self._parameters, self.element_count)
+
     def basis_at(self, collective: float) -> BladeModalBasis:
         """The modes of the undeformed blade at ``collective``."""
         return BladeModalBasis.build(self._parameters, collective, self.mode_count, self.torsion_mode_count,
-                                     self.element_count, self.quadrature)
+                                     self.element_count, self.quadrature, beams=self.beams)
 
 
 class ElasticBladeModel:
@@ -476,7 +482,8 @@ class ElasticBladeModel:
         basis = self._basis
         if not _same_blade_structure(parameters, self.parameters):
             basis = BladeModalBasis.build(parameters, basis.collective, self.mode_count, shared.torsion_mode_count,
-                                          shared.element_count, shared.quadrature, shapes=basis.shapes)
+                                          shared.element_count, shared.quadrature, shapes=basis.shapes,
+                                          beams=shared.beams)
         return ElasticBladeModel(parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
                                  blade_damping_ratio=self._blade_damping_ratio_argument,
                                  modes_about_trim_deflection=self.modes_about_trim_deflection,
@@ -513,7 +520,7 @@ class ElasticBladeModel:
         blade_deflections = basis.shapes @ q[shared.mode_indices].T  # (FE DOFs, Nb)
         deflected = BladeModalBasis.build(self.parameters, self.operating_point.collective, self.mode_count,
                                           shared.torsion_mode_count, shared.element_count, shared.quadrature,
-                                          deflection=blade_deflections.mean(axis=1))
+                                          deflection=blade_deflections.mean(axis=1), beams=shared.beams)
         mapped = q.copy()
         mapped[shared.mode_indices] = (deflected.shapes.T @ deflected.beam.mass @ blade_deflections).T
         model = ElasticBladeModel(self.parameters, self.operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
