@@ -8,7 +8,6 @@ import pytest
 
 from sim.config import load_config
 from sim.system.models import build_model
-from sim.system.rigid_blade_model import RigidBladeModel
 from sim.workflows.simulation import SimulationSettings, TipImpulse, simulate
 from sim.solvers.time_integration import StopReason
 from viz.mcap_reader import read_mcap
@@ -59,22 +58,16 @@ def test_rrd_and_mcap_hold_the_simulated_arrays(run, tmp_path):
     assert load_config(again).parameters.wing == load_config().parameters.wing
 
 
-def test_interrupted_run_still_gives_a_valid_recording(loaded, tmp_path, monkeypatch):
+def test_interrupted_run_still_gives_a_valid_recording(loaded, tmp_path):
     """Ctrl-C in the middle of marching: the history up to the last step is returned and written."""
     model = build_model(loaded.parameters, "rigid")
-    calls = {"count": 0}
-    original = RigidBladeModel.residual
 
-    def interrupting(self, *args):
-        calls["count"] += 1
-        if calls["count"] > 150:
+    def interrupting(step, total):  # Ctrl-C arriving between steps, where the march reports its progress
+        if step >= 50:
             raise KeyboardInterrupt
-        return original(self, *args)
 
-    monkeypatch.setattr(RigidBladeModel, "residual", interrupting)
     result = simulate(model, 1.0, TipImpulse("x_h", 500.0, 0.01), SimulationSettings(5.0, 32),
-                      config_toml=loaded.merged_toml)
-    monkeypatch.setattr(RigidBladeModel, "residual", original)
+                      config_toml=loaded.merged_toml, progress=interrupting)
     assert result.stop_reason is StopReason.INTERRUPTED
     assert 1 < len(result.time) < 5 * 32 + 1
     assert result.events[-1].kind.value == "interrupted"
