@@ -254,6 +254,12 @@ class SystemParameters:
         return self.rotor.solidity * math.pi * self.rotor.radius / self.rotor.blade_count
 
     @property
+    def blade_mass(self) -> float:
+        """m_b = integral of m dr over the section table [kg] (scaled)."""
+        table = self.blade.section_table
+        return float(np.trapezoid(table.mass_per_length, table.radius_fraction * self.rotor.radius))
+
+    @property
     def blade_flap_inertia(self) -> float:
         """I_beta = integral of m r^2 dr from the rotor centre to the tip [kg m^2] (section table, scaled)."""
         table = self.blade.section_table

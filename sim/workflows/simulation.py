@@ -322,10 +322,7 @@ def reuse_scales(model) -> np.ndarray:
     scale = model_scales(model).astype(float)
     modes = [k for k, dof in enumerate(model.layout.dofs) if dof.kind is DofKind.BLADE_MODE]
     if modes:
-        table = model.parameters.blade.section_table
-        radius = model.parameters.rotor.radius
-        blade_mass = float(np.trapezoid(table.mass_per_length, table.radius_fraction * radius))
-        scale[modes] = radius * math.sqrt(blade_mass)
+        scale[modes] = model.parameters.rotor.radius * math.sqrt(model.parameters.blade_mass)
     return scale
 
 
