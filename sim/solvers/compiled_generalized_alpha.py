@@ -133,6 +133,11 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
                       np.zeros((periods, n)), np.zeros(periods, dtype=bool))
         self._buffer: deque = deque()
 
+    def _start_matrix(self, time, displacement, velocity, acceleration) -> None:
+        """None: the compiled march evaluates its matrices itself, per azimuth step (a singular one makes the first
+        step's correction non-finite, a Newton failure)."""
+        return None
+
     def advance(self) -> None:
         if not self._buffer:
             self._march_chunk()

@@ -189,10 +189,7 @@ class GeneralizedAlphaStepper:
             )
         else:
             pseudo_acceleration = acceleration.copy()
-        try:
-            self._matrix = self._iteration_matrix(initial_time, initial_displacement, initial_velocity, acceleration)
-        except StepFailure as failure:
-            raise SimulationError(f"cannot start generalized-alpha: {failure.message}") from None
+        self._matrix = self._start_matrix(initial_time, initial_displacement, initial_velocity, acceleration)
         self._state = (
             0,
             initial_time,
@@ -231,6 +228,14 @@ class GeneralizedAlphaStepper:
             ) from None
         self._tally.linear_solves += 1
         return 2.0 * acceleration + factors.solve(force)
+
+    def _start_matrix(self, time: float, displacement: np.ndarray, velocity: np.ndarray,
+                      acceleration: np.ndarray) -> IterationMatrix | None:
+        """The iteration matrix the first step starts from: S at the initial state."""
+        try:
+            return self._iteration_matrix(time, displacement, velocity, acceleration)
+        except StepFailure as failure:
+            raise SimulationError(f"cannot start generalized-alpha: {failure.message}") from None
 
     def _iteration_matrix(
         self, time: float, displacement: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
