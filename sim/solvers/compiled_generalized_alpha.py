@@ -320,6 +320,6 @@ def _chunk_program(residual, structure, layout, reverse_mode: bool, dimension: i
     identity = ("generalized-alpha chunk", residual.__module__, residual.__qualname__, repr(structure),
                 str(layout[0]), layout[1], bool(reverse_mode), n, periods, chunk_steps)
     exported, _ = _exported(chunk, identity, arguments,
-                            f"the time march of the {residual_name(residual.__qualname__)} ({n} coordinates)")
+                            f"the time march of the {residual_name(residual, structure)} ({n} coordinates)")
     function = chunk if exported is None else exported.call
     return jax.jit(function).lower(*arguments).compile()

@@ -59,9 +59,13 @@ COMPILE_LOG = logging.getLogger("whirlflutter.compile")
 """Where a compilation that traces the source (seconds to a minute) is announced; the command line shows it."""
 
 
-def residual_name(qualified_name: str) -> str:
-    """``rigid_residual`` -> ``rigid residual`` (the name of a residual function in a message)."""
-    return qualified_name.replace("_", " ")
+def residual_name(residual, structure) -> str:
+    """The name of a residual function in a message: ``system_residual`` with the rigid-blade component ->
+    ``system residual of rigid blades`` (the structure's ``label`` where it has one, ``SystemResidualStructure``)."""
+    from sim.system.system_residual import SystemResidualStructure
+
+    name = residual.__qualname__.replace("_", " ")
+    return f"{name} of {structure.label}" if isinstance(structure, SystemResidualStructure) else name
 
 
 _PYTREE_DATACLASSES: set[type] = set()
@@ -143,6 +147,7 @@ class CompiledResidual:
         self._batch_sizes = None if batch_sizes is None else tuple(sorted(batch_sizes))
         self._differentiate = jax.jacrev if reverse_mode else jax.jacfwd
         self._identity = (residual.__module__, residual.__qualname__, repr(structure), reverse_mode)
+        self._name = residual_name(residual, structure)
         self._executables: dict[tuple, object] = {}
         self.compile_seconds = 0.0
         self.compilations = 0
@@ -168,7 +173,7 @@ class CompiledResidual:
             if all(digest is not None for _, digest in packed.classes):
                 exported, traced = _exported(function, identity, (packed.vector,) + tuple(arguments),
                                              ("the " if kind == "residual" else "the Jacobians of the ")
-                                             + f"{residual_name(self._identity[1])} for batches of "
+                                             + f"{self._name} for batches of "
                                              f"{len(arguments[0])}")
             else:
                 exported, traced = None, True

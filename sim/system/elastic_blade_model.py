@@ -47,14 +47,14 @@ k_beta beta_G' + phi'. Angle of attack at the three-quarter chord, lift at the q
 elastic axis by the deck's offset (``quarter_chord_aft_of_elastic_axis``, scaled with the chord), non-circulatory
 lift and moment of thin-aerofoil theory about the elastic axis; the pitching moment is a couple about the deformed
 section axis doing work on the torsion and the slopes of the blade modes and on the blade-frame rotations. Inertial
-forces of the blade come from the modal inertia integrals (``sim.system.elastic_residual``) - the same quadrature as the
+forces of the blade come from the modal inertia integrals (``sim.system.elastic_blades``) - the same quadrature as the
 mass points, summed once.
 
 Moderate deflections (Hodges & Dowell 1974, eqs 13-15 of the paper): the blade points sit at (x + u, v, w) with the
 foreshortening u = -1/2 int_0^x (v'^2 + w'^2) (zero axial strain), so the centrifugal stiffening (tension times
-slopes) and the nonlinear Coriolis flap-lag coupling come out of the kinetic energy (``elastic_residual.foreshortening_inertial_loads``,
+slopes) and the nonlinear Coriolis flap-lag coupling come out of the kinetic energy (``elastic_blades.foreshortening_inertial_loads``,
 no tension stiffness is added by hand; at zero deflection it equals the FE's K_tension); the elastic torsion turns the
-bending principal axes with the pitch, U_b(theta_1 + phi) (``elastic_residual.nonlinear_strain_energy``), which gives the classical
+bending principal axes with the pitch, U_b(theta_1 + phi) (``elastic_blades.nonlinear_strain_energy``), which gives the classical
 (EI_lag - EI_flap) bending-torsion terms about a deflected state. Both are verified against Lagrange's equations.
 
 Modes about the deflected trim (paper III.B): ``sim.solvers.trim.trim_windmill`` trims in the undeformed modes, then
@@ -65,7 +65,7 @@ The foreshortening's own tangent terms (second order in the deflection) are not 
 Section offsets (blade.mass_centre_forward_of_elastic_axis e_g, blade.tension_centre_forward_of_elastic_axis e_A;
 zero in the baseline, the deck gives neither). The section mass sits at its mass centre, r_g = r_e + C d with
 d = e_g times the chord row of eq 8's T_dc (second order in the slopes), th = theta_1 + k_beta beta_G + phi
-(``elastic_residual.mass_centre_offsets``):
+(``elastic_blades.mass_centre_offsets``):
 the offset's inertial, centrifugal and Coriolis terms come out of the kinematics; the linear part keeps the section
 inertia about the mass centre (I_c - m e_g^2, ``section_about_mass_centre``). The tension centre adds the strain
 energy U_A = -int T e_A (v'' cos th + w'' sin th) with the steady centrifugal tension T (``tension_centre_energy``).
@@ -89,7 +89,6 @@ from dataclasses import replace
 
 import numpy as np
 
-from sim.system import jets
 from sim.structure.beam_element import centrifugal_tension, gauss_legendre_on_interval
 from sim.structure.blade_fe_sampling import (
     COUPLING_QUADRATURE_POINTS,
@@ -119,24 +118,31 @@ from sim.structure.rotating_beam import (
     pitch_bearing_radius,
     xv15_section_properties,
 )
-from sim.system.elastic_residual import (
+from sim.system.elastic_blades import (
+    ElasticBladeData,
+    ElasticBlades,
     ElasticKinematics,
-    ElasticResidualData,
-    ElasticResidualStructure,
-    elastic_residual,
-    elastic_rotor_loads,
     foreshortening_inertial_loads,
     generalized_point_forces,
-    kinematics,
-    mass_centre_offsets,
     nonlinear_strain_energy,
     positions,
+)
+from sim.system.system_residual import (
+    SystemResidualData,
+    SystemResidualStructure,
+    blade_kinematics,
+    system_energy,
+    system_residual,
+    system_residual_data,
+    system_rotor_loads,
+    system_strain_energy,
 )
 from sim.system.system_parts import (
     LayoutIndices,
     aerodynamic_stations,
     mach_limit_caveat,
     section_aerodynamics,
+    wing_and_hub_linear_structure,
     wing_line,
     wing_planform,
     wing_parts,
@@ -288,21 +294,9 @@ class ElasticBladeModel:
         self._basis = _basis if _basis is not None else _shared.basis_at(operating_point.collective)
         speed = parameters.flight_speed(operating_point.inflow_ratio)
         self.flight_speed = speed
-        wing = _shared.wing
-        aerodynamic_state = (0.0 if vacuum else speed, parameters.air_density,
-                             float(_shared.aerodynamics.compressibility_factor(np.array(speed))))
-        wing_aero_k, wing_aero_c = wing.wing.aerodynamic_matrices(*aerodynamic_state)
-        n = self.dimension
-        stiffness, damping, mass = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-        load = np.zeros(n)
-        stiffness[:6, :6] = wing.wing.stiffness + wing_aero_k
-        damping[:6, :6] = wing.damping + wing_aero_c
-        mass[:6, :6] = wing.wing.mass
-        if _shared.wing_elements is not None:
-            _shared.wing_elements.add_structure(mass, damping, stiffness)
-            _shared.wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
-        stiffness += _shared.hub_springs.stiffness
-        damping += _shared.hub_springs.damping
+        linear = wing_and_hub_linear_structure(parameters, self.dimension, _shared.wing, _shared.wing_elements,
+                                               _shared.hub_springs, _shared.aerodynamics, speed, vacuum)
+        stiffness, damping, mass, load = linear
         basis = self._basis
         self._coupling_pitch = basis.coupling_pitch_at(operating_point.collective)
         modal_damping = np.diag(2.0 * blade_damping_ratio * basis.frequency)
@@ -316,22 +310,12 @@ class ElasticBladeModel:
         self.linear_damping = damping
         self.linear_mass = mass  # wing structure and the section torsional inertia of the blade modes
         quadrature = _shared.quadrature
-        self._structure = ElasticResidualStructure(
-            _shared.layout_indices, self.blade_count, tuple(tuple(int(i) for i in block) for block in _shared.mode_indices),
-            n, vacuum, _shared.has_mass_centre_offset, quadrature.has_tension_centre_offset)
-        pylon = parameters.pylon
+        self._structure = SystemResidualStructure(
+            _shared.layout_indices, self.blade_count, vacuum,
+            ElasticBlades(tuple(tuple(int(i) for i in block) for block in _shared.mode_indices), self.dimension,
+                          _shared.has_mass_centre_offset, quadrature.has_tension_centre_offset))
         integrals = basis.foreshortening_integrals
-        j_hub = rotor.hub_polar_inertia
-        self._residual_data = ElasticResidualData(
-            rotational_speed=rotor.rotational_speed,
-            precone=rotor.precone,
-            pitch_flap_coupling=rotor.pitch_flap_coupling,
-            mast_height=pylon.mast_height,
-            pylon_centre_of_mass_forward=pylon.centre_of_mass_forward_of_elastic_axis,
-            pylon_mass=pylon.mass,
-            pylon_inertia=np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia]),
-            hub_inertia=np.diag([0.5 * j_hub, 0.5 * j_hub, j_hub]),
-            flap_map=_shared.flap_map,
+        self._blade_data = ElasticBladeData(
             blade_mass=_shared.blade_mass,
             blade_first_moment=_shared.blade_first_moment,
             blade_second_moment=_shared.blade_second_moment,
@@ -374,15 +358,9 @@ class ElasticBladeModel:
             point_lag_curvature=basis.point_lag_curvature,
             point_flap_curvature=basis.point_flap_curvature,
             point_foreshortening=basis.foreshortening,
-            flight_speed=speed,
-            induced_velocity=operating_point.induced_velocity,
-            collective=operating_point.collective,
-            aerodynamics=_shared.aerodynamics,
-            linear_stiffness=stiffness,
-            linear_damping=damping,
-            linear_mass=mass,
-            linear_load=load,
         )
+        self._residual_data = system_residual_data(parameters, operating_point, _shared.flap_map,
+                                                   _shared.aerodynamics, linear, self._blade_data)
 
     # ------------------------------------------------------------------------------------------------ contract
     @property
@@ -583,7 +561,7 @@ class ElasticBladeModel:
     # ------------------------------------------------------------------------------------------------ residual
     def residual(self, time, displacement, velocity, acceleration) -> np.ndarray:
         """R(t, q, qdot, qddot) [N, N m or N m^(1/2) kg^(-1/2) per coordinate]; inputs (n,) or (batch, n), time a
-        scalar or (batch,) (``sim.system.elastic_residual``, compiled)."""
+        scalar or (batch,) (``sim.system.elastic_blades``, compiled)."""
         return self.evaluation.residual(time, displacement, velocity, acceleration)
 
     def jacobians(self, time, displacement, velocity, acceleration):
@@ -601,12 +579,12 @@ class ElasticBladeModel:
         return self.evaluation.numpy_residual(time, displacement, velocity, acceleration)
 
     @property
-    def residual_structure(self) -> ElasticResidualStructure:
-        """What a compiled residual is specialised on (``sim.system.elastic_residual``)."""
+    def residual_structure(self) -> SystemResidualStructure:
+        """What a compiled residual is specialised on (``sim.system.system_residual``)."""
         return self._structure
 
     @property
-    def residual_data(self) -> ElasticResidualData:
+    def residual_data(self) -> SystemResidualData:
         """The numbers the residual reads at this operating point and in these modes."""
         return self._residual_data
 
@@ -614,7 +592,7 @@ class ElasticBladeModel:
     def evaluation(self) -> ModelEvaluation:
         """The residual as a pure function of its structure and data, compiled, with its Jacobians (what a compiled
         solver marches)."""
-        return ModelEvaluation(elastic_residual, self._structure, self._residual_data,
+        return ModelEvaluation(system_residual, self._structure, self._residual_data,
                                batch_sizes=COMPILED_BATCH_SIZES, reverse_mode=True)
 
     @property
@@ -626,55 +604,36 @@ class ElasticBladeModel:
         return self.evaluation.packed
 
     def _kinematics(self, t, q, qd, qdd) -> ElasticKinematics:
-        return kinematics(self._structure, self._residual_data, t, q, qd, qdd)
+        return blade_kinematics(self._structure, self._residual_data, t, q, qd, qdd)
 
     def _positions(self, kin, radius, lag, flap, foreshortening=None) -> np.ndarray:
         return positions(kin, radius, lag, flap, foreshortening)
 
     def _generalize(self, kin, points, forces, lag, flap, foreshortening=None) -> np.ndarray:
-        return generalized_point_forces(self._structure, self._residual_data, kin, points, forces, lag, flap,
-                                        foreshortening)
+        return generalized_point_forces(self._structure.blades, kin, points, forces, lag, flap, foreshortening)
 
     def _foreshortening_inertial_loads(self, kin, w1, w2):
-        return foreshortening_inertial_loads(self._residual_data, kin, w1, w2)
+        return foreshortening_inertial_loads(self._blade_data, kin, w1, w2)
 
     def _nonlinear_strain_energy(self, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return nonlinear_strain_energy(self._structure, self._residual_data, eta)
+        return nonlinear_strain_energy(self._structure.blades, self._blade_data, eta)
 
     # ---------------------------------------------------------------------------------------- energy, geometry
     def mechanical_energy(self, time, displacement, velocity) -> np.ndarray:
-        """Kinetic energy (blade mass points, section torsion, pylon and hub bodies, wing) plus strain energy [J]."""
+        """Kinetic energy (blade mass points, section torsion, pylon and hub bodies, wing) plus strain energy [J]
+        (``sim.system.system_residual.system_energy``)."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
         qd = np.atleast_2d(np.asarray(velocity, dtype=float))
         t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        kin = self._kinematics(t, q, qd, np.zeros_like(q))
-        shared, basis = self._shared, self._basis
-        points = self._positions(kin, shared.point_radius, basis.point_lag, basis.point_flap, basis.foreshortening)
-        if shared.has_mass_centre_offset:  # the section mass at its mass centre
-            points = points + jets.matvec(kin.frame[:, :, :, None], mass_centre_offsets(self._residual_data, kin)[0])
-        energy = 0.5 * np.einsum("p,bmpk,bmpk->b", shared.point_mass, points[1], points[1])
-        pylon = self.parameters.pylon
-        v_c = kin.motion.pylon_centre[1]
-        energy = energy + 0.5 * pylon.mass * np.sum(v_c * v_c, -1)
-        j = self.parameters.rotor.hub_polar_inertia
-        for rotation, inertia in (
-            (kin.motion.wing_rotation, np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia])),
-            (kin.frames.hub_rotation, np.diag([0.5 * j, 0.5 * j, j])),
-        ):
-            omega, _ = jets.angular_velocity(rotation)
-            body = np.einsum("bji,bj->bi", rotation[0], omega)
-            energy = energy + 0.5 * np.einsum("bi,ij,bj->b", body, inertia, body)
-        energy = energy + 0.5 * np.einsum("bi,ij,bj->b", qd, self.linear_mass, qd)
-        energy = energy + self.strain_energy(q)
+        energy = system_energy(self._structure, self._residual_data, t, q, qd)
         return energy[0] if np.ndim(displacement) == 1 else energy
 
     def strain_energy(self, displacement) -> np.ndarray:
         """Strain energy [J]: 1/2 q^T K q - F q of the linear structure (wing, teeter spring, blade modes with the
         propeller moment) plus the moderate-deflection bending-torsion part DeltaU and the tension-centre energy U_A
-        of the blades (``elastic_residual.nonlinear_strain_energy``)."""
+        of the blades (``sim.system.elastic_blades.nonlinear_strain_energy``)."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
-        energy = 0.5 * np.einsum("bi,ij,bj->b", q, self.linear_stiffness, q) - q @ self.linear_load
-        energy = energy + self._nonlinear_strain_energy(q[:, self._shared.mode_indices])[0]
+        energy = system_strain_energy(self._structure, self._residual_data, q)
         return energy[0] if np.ndim(displacement) == 1 else energy
 
     def scene(self, time, displacement, *, wing_points: int = 11) -> SceneGeometry:
@@ -708,7 +667,7 @@ class ElasticBladeModel:
 
     def rotor_loads(self, time, displacement, velocity, acceleration) -> RotorLoads:
         """Rotor thrust [N] along the shaft and aerodynamic torque [N m] in the direction of rotation at one state
-        (``elastic_rotor_loads``, compiled)."""
-        thrust, torque = self.evaluation.evaluate(elastic_rotor_loads, float(time),
-                                                   np.asarray(displacement, dtype=float), velocity, acceleration)
+        (``sim.system.system_residual.system_rotor_loads``, compiled)."""
+        thrust, torque = self.evaluation.evaluate(system_rotor_loads, float(time),
+                                                  np.asarray(displacement, dtype=float), velocity, acceleration)
         return RotorLoads(thrust=float(thrust), torque=float(torque))

@@ -1,5 +1,5 @@
-"""How a blade model evaluates its residual: the pure function ``function(structure, data, t, q, qdot, qddot)`` of
-``sim.system.rigid_blade_model`` or ``sim.system.elastic_residual``, compiled (``sim.system.compiled_residual``) with
+"""How a blade model evaluates its residual: the pure function ``function(structure, data, t, q, qdot, qddot)``
+(``sim.system.system_residual.system_residual``), compiled (``sim.system.compiled_residual``) with
 its exact Jacobians, and by NumPy from the same source. One place for the shapes of the inputs: a state (n,) or a
 batch (B, n), the time a scalar or (B,)."""
 

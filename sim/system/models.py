@@ -8,8 +8,11 @@ What a blade model is made of, and where each part lives:
   pylon and hub inertia, generalised forces of blade resultants, the stations' motion relative to the air) and the
   wing (``sim.system.system_parts``, ``sim.structure.wing``, ``sim.structure.wing_finite_elements``);
 - the section aerodynamics, one theory behind ``sim.aerodynamics.section_kinematics.AerodynamicTheory``;
-- the blade structure itself, which is what the two models differ in (rigid hinged blades; the FE blade in modes,
-  ``sim.structure``).
+- the one system residual (``sim.system.system_residual``), which owns the virtual-work sum of all of these;
+- the blades, which are what the two models differ in: a component of that residual behind
+  ``sim.system.system_residual.BladeComponent`` (rigid hinged blades, ``sim.system.rigid_blades``; the FE blade in
+  modes, ``sim.system.elastic_blades`` with ``sim.structure``). A model builds the data of the residual and holds
+  this contract.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The rigid-blade model (the paper's comparison model, its Refs. 21-22) as one nonlinear residual.
+"""The rigid-blade model (the paper's comparison model, its Refs. 21-22): the system residual
+(``sim.system.system_residual``) with the rigid-blade component (``sim.system.rigid_blades``).
 
     R(t, q, qdot, qddot) = Q_inertia - Q_aero + K_s q + C_s qdot + (wing structure) = 0
 
@@ -10,12 +11,14 @@ nu_zeta(theta_0.75) of the input table (no torsion, no structural flap-lag coupl
 Pitch: theta(r) = theta_0.75 + twist(r) - twist(0.75 R) + k_beta beta_G (eq 36), beta_G the teeter (or flap) angle.
 
 The inertial generalised forces come from the position vector of every mass point (eqs 16-18) through second-order
-jets (``sim.system.jets``): Q_i = int (dr/dq_i) . rddot dm, so centrifugal, Coriolis and hub-motion terms are not written by
-hand. For a rigid blade r(s) = r_e + s b, so the blade integrals reduce to M_b, S_b = int m s ds, I_b = int m s^2 ds.
-The pylon (mass, c.g. ahead of the wing elastic axis, inertia) and the rotating hub (polar inertia) are rigid bodies
-on the wing tip; the wing is the condensed cantilever of ``sim.structure.wing``. Airloads: ``sim.aerodynamics.quasi_steady`` at Gauss points
-between the root cut-out and the tip, relative wind V along +x plus the frozen induced velocity along the shaft.
-Gravity is not modelled (airplane-mode stability about a steady state).
+jets (``sim.system.jets``): Q_i = int (dr/dq_i) . rddot dm, so centrifugal, Coriolis and hub-motion terms are not
+written by hand. For a rigid blade r(s) = r_e + s b, so the blade integrals reduce to M_b, S_b = int m s ds,
+I_b = int m s^2 ds. The pylon (mass, c.g. ahead of the wing elastic axis, inertia) and the rotating hub (polar
+inertia) are the system's rigid bodies on the wing tip; the wing is the condensed cantilever of
+``sim.structure.wing``. Airloads: ``sim.aerodynamics.quasi_steady`` at Gauss points between the root cut-out and the
+tip, relative wind V along +x plus the frozen induced velocity along the shaft. Gravity is not modelled
+(airplane-mode stability about a steady state). This module builds the data (the blade integrals, the hinge and lag
+springs, the operating point) and holds the model's contract (``sim.system.models.ProprotorModel``).
 """
 
 from __future__ import annotations
@@ -23,39 +26,37 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, replace
-from typing import NamedTuple
 
 import numpy as np
 
-from sim.system import jets
 from sim.aerodynamics.quasi_steady import QuasiSteadyStrip, SectionAerodynamics
-from sim.aerodynamics.section_kinematics import AerodynamicTheory, SectionKinematics, theory_name
+from sim.aerodynamics.section_kinematics import AerodynamicTheory, theory_name
 from sim.caveats import Caveat, CaveatKind
 from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout, with_wing_nodes
 from sim.system.hubs import Hub, build_hub
 from sim.system.model_evaluation import ModelEvaluation
 from sim.parameters import HubType, SystemParameters
-from sim.system.rotor_kinematics import (
-    RotorFrames,
-    flapped_frames,
-    pitch_flap,
-    pylon_and_hub_inertial_forces,
-    root_flap,
-    rotor_frames,
-    station_air_motion,
-)
+from sim.system.rigid_blades import RigidBladeData, RigidBladeKinematics, RigidBlades
 from sim.system.system_parts import (
     LayoutIndices,
-    WingTipMotion,
+    WingParts,
     aerodynamic_stations,
     mach_limit_caveat,
     section_aerodynamics,
+    wing_and_hub_linear_structure,
     wing_line,
     wing_planform,
     wing_parts,
-    wing_tip_motion,
 )
-from sim.structure.wing import CondensedWing
+from sim.system.system_residual import (
+    SystemResidualData,
+    SystemResidualStructure,
+    blade_kinematics,
+    system_energy,
+    system_residual,
+    system_residual_data,
+    system_rotor_loads,
+)
 from sim.structure.wing_finite_elements import WingElementTerms
 
 
@@ -157,56 +158,38 @@ class RigidBladeModel:
         self.lag_frequency_per_rev = float(nu_lag)
         lag_stiffness = (nu_lag**2 - centrifugal) * props.blade_second_moment * omega**2
         lag_damping = 2.0 * parameters.rigid_blade.lag_damping_ratio * nu_lag * omega * props.blade_second_moment
-        aerodynamic_state = (0.0 if vacuum else speed, parameters.air_density,
-                             float(_shared.aerodynamics.compressibility_factor(np.array(speed))))
-        wing_aero_k, wing_aero_c = _shared.wing.aerodynamic_matrices(*aerodynamic_state)
-        n = self.dimension
-        stiffness = _shared.structural_stiffness.copy()
-        damping = _shared.structural_damping.copy()
+        linear = wing_and_hub_linear_structure(parameters, self.dimension, _shared.wing, _shared.wing_elements,
+                                               _shared.hub_springs, _shared.aerodynamics, speed, vacuum)
+        stiffness = linear.stiffness + _shared.hinge_stiffness
+        damping = linear.damping + _shared.hinge_damping
         for i in self.layout.indices(DofKind.BLADE_LAG):
             stiffness[i, i] += lag_stiffness
             damping[i, i] += lag_damping
-        stiffness[:6, :6] += wing_aero_k
-        damping[:6, :6] += wing_aero_c
-        if _shared.wing_elements is not None:
-            _shared.wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
         self.linear_stiffness = stiffness
         self.linear_damping = damping
-        assert stiffness.shape == (n, n)
-        self._structure = RigidResidualStructure(_shared.layout_indices, self.blade_count,
-                                                 tuple(int(i) for i in _shared.lag_indices), vacuum)
-        pylon = parameters.pylon
-        hub_inertia = props.hub_polar_inertia
-        self._residual_data = RigidResidualData(
-            rotational_speed=omega,
-            precone=rotor.precone,
-            hinge_offset=parameters.rigid_blade.hinge_offset,
-            mast_height=pylon.mast_height,
-            pylon_centre_of_mass_forward=pylon.centre_of_mass_forward_of_elastic_axis,
-            pylon_mass=pylon.mass,
-            pylon_inertia=np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia]),
-            hub_inertia=np.diag([0.5 * hub_inertia, 0.5 * hub_inertia, hub_inertia]),
-            blade_mass=props.blade_mass,
-            blade_first_moment=props.blade_first_moment,
-            blade_second_moment=props.blade_second_moment,
-            station_span=props.station_span,
-            station_weight=props.station_weight,
-            station_twist=props.station_twist,
-            flap_map=_shared.flap_map,
-            pitch_flap_map=_shared.pitch_flap_map,
-            flight_speed=speed,
-            induced_velocity=operating_point.induced_velocity,
-            collective=operating_point.collective,
-            aerodynamics=_shared.aerodynamics,
-            linear_stiffness=stiffness,
-            linear_damping=damping,
-            wing_mass=_shared.wing_mass,
-        )
+        self.linear_mass = linear.mass  # the wing structure
+        self.linear_load = linear.load
+        self._structure = SystemResidualStructure(_shared.layout_indices, self.blade_count, vacuum,
+                                                  RigidBlades(tuple(int(i) for i in _shared.lag_indices)))
+        self._residual_data = system_residual_data(
+            parameters, operating_point, _shared.hub_flap_map, _shared.aerodynamics,
+            linear._replace(stiffness=stiffness, damping=damping),
+            RigidBladeData(
+                hinge_offset=parameters.rigid_blade.hinge_offset,
+                blade_mass=props.blade_mass,
+                blade_first_moment=props.blade_first_moment,
+                blade_second_moment=props.blade_second_moment,
+                station_span=props.station_span,
+                station_weight=props.station_weight,
+                station_twist=props.station_twist,
+                own_flap_map=_shared.own_flap_map,
+                own_pitch_flap_map=_shared.own_pitch_flap_map,
+            ))
 
     @property
     def wing_structure(self) -> tuple[np.ndarray, np.ndarray]:
         """(mass, stiffness) on the six tip DOFs for the in-vacuo, non-rotating wing modes (rotor as a rigid lump)."""
-        return self._shared.lumped_wing_mass, self._shared.wing.stiffness
+        return self._shared.wing.lumped_mass, self._shared.wing.wing.stiffness
 
     @property
     def options(self) -> tuple:
@@ -310,7 +293,7 @@ class RigidBladeModel:
     def evaluation(self) -> ModelEvaluation:
         """The residual as a pure function of its structure and data, compiled, with its Jacobians (what a compiled
         solver marches)."""
-        return ModelEvaluation(rigid_residual, self._structure, self._residual_data)
+        return ModelEvaluation(system_residual, self._structure, self._residual_data)
 
     @property
     def _compiled(self):
@@ -320,52 +303,30 @@ class RigidBladeModel:
     def _packed_data(self):
         return self.evaluation.packed
 
-    def _kinematics(self, t, q, qd, qdd) -> "_Kinematics":
-        return _kinematics(self._structure, self.residual_data, t, q, qd, qdd)
+    def _kinematics(self, t, q, qd, qdd) -> RigidBladeKinematics:
+        return blade_kinematics(self._structure, self._residual_data, t, q, qd, qdd)
 
     @property
-    def residual_data(self) -> "RigidResidualData":
-        """The numbers the residual reads at this operating point (``rigid_residual``)."""
+    def residual_data(self) -> SystemResidualData:
+        """The numbers the residual reads at this operating point (``sim.system.system_residual``)."""
         return self._residual_data
 
     @property
-    def residual_structure(self) -> "RigidResidualStructure":
-        """The residual's structure: what a compiled residual is specialised on (``rigid_residual``)."""
+    def residual_structure(self) -> SystemResidualStructure:
+        """The residual's structure: what a compiled residual is specialised on (``sim.system.system_residual``)."""
         return self._structure
 
     # ---------------------------------------------------------------------------------------- energy, geometry
     def mechanical_energy(self, time, displacement, velocity) -> np.ndarray:
-        """Kinetic energy in the inertial frame plus strain energy of the springs [J] (batched).
-
-        T = sum_blades 1/2 (M_b |v_e|^2 + 2 S_b v_e . bdot + I_b |bdot|^2) + pylon and hub rigid bodies + wing
-        1/2 qdot^T M_w qdot; U = 1/2 q^T K_s q (wing, hub and lag springs). Conserved in vacuum without damping (the
-        rotor is free, so nothing does work on the system).
-        """
+        """Kinetic energy in the inertial frame plus strain energy of the springs [J] (batched,
+        ``sim.system.system_residual.system_energy``): the blades' T = sum 1/2 (M_b |v_e|^2 + 2 S_b v_e . bdot +
+        I_b |bdot|^2), the pylon and hub rigid bodies, the wing's 1/2 qdot^T M_w qdot, and U = 1/2 q^T K_s q (wing,
+        hub and hinge springs). Conserved in vacuum without damping (the rotor is free, so nothing does work on the
+        system)."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
         qd = np.atleast_2d(np.asarray(velocity, dtype=float))
         t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
-        kin = self._kinematics(t, q, qd, np.zeros_like(q))
-        props = self._shared.properties
-        v_e, b_dot = kin.hinge[1], kin.axis[1]
-        blades = 0.5 * np.sum(
-            props.blade_mass * np.sum(v_e * v_e, -1)
-            + 2.0 * props.blade_first_moment * np.sum(v_e * b_dot, -1)
-            + props.blade_second_moment * np.sum(b_dot * b_dot, -1),
-            axis=-1,
-        )
-        pylon = self.parameters.pylon
-        v_c = kin.pylon_centre[1]
-        energy = blades + 0.5 * pylon.mass * np.sum(v_c * v_c, -1)
-        j = props.hub_polar_inertia
-        for rotation, inertia in (
-            (kin.wing_rotation, np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia])),
-            (kin.hub_rotation, np.diag([0.5 * j, 0.5 * j, j])),
-        ):
-            omega, _ = jets.angular_velocity(rotation)
-            body = np.einsum("bji,bj->bi", rotation[0], omega)
-            energy = energy + 0.5 * np.einsum("bi,ij,bj->b", body, inertia, body)
-        energy = energy + 0.5 * np.einsum("bi,ij,bj->b", qd, self._shared.wing_mass, qd)
-        energy = energy + 0.5 * np.einsum("bi,ij,bj->b", q, self.linear_stiffness, q)
+        energy = system_energy(self._structure, self._residual_data, t, q, qd)
         return energy[0] if np.ndim(displacement) == 1 else energy
 
     def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
@@ -397,9 +358,9 @@ class RigidBladeModel:
     # ---------------------------------------------------------------------------------------- rotor loads
     def rotor_loads(self, time, displacement, velocity, acceleration) -> "RotorLoads":
         """Rotor thrust [N] (along the shaft, forward positive) and aerodynamic torque [N m] (in the direction of
-        rotation: positive drives the rotor) at one state (``rigid_rotor_loads``, compiled)."""
-        thrust, torque = self.evaluation.evaluate(rigid_rotor_loads, float(time), np.asarray(displacement, dtype=float),
-                                                   velocity, acceleration)
+        rotation: positive drives the rotor) at one state (``system_rotor_loads``, compiled)."""
+        thrust, torque = self.evaluation.evaluate(system_rotor_loads, float(time),
+                                                  np.asarray(displacement, dtype=float), velocity, acceleration)
         return RotorLoads(thrust=float(thrust), torque=float(torque))
 
 
@@ -424,45 +385,27 @@ class RotorLoads:
     torque: float
 
 
-@dataclass(frozen=True)
-class _Kinematics:
-    motion: WingTipMotion
-    frames: RotorFrames
-    wing_rotation: np.ndarray
-    pylon_centre: np.ndarray
-    hub: np.ndarray
-    hub_rotation: np.ndarray
-    hinge: np.ndarray
-    blade_frame: np.ndarray
-    axis: np.ndarray
-    pitch_flap: np.ndarray
-    hinge_partial: np.ndarray
-    axis_partial: np.ndarray
-    blade_angular_partial: np.ndarray  # (B, n, Nb, 3): d omega_blade / d qdot_i
-
-    @property
-    def pylon_partial(self) -> np.ndarray:
-        """(B, n, 3): dr/dq_i of the pylon's mass centre (the partial velocities its inertial forces use)."""
-        return self.motion.partials(self.pylon_centre[0])
-
-
 @dataclass(frozen=True, eq=False)
 class _SharedData:
     """Everything that does not depend on the operating point."""
 
     properties: RigidBladeProperties
-    wing: CondensedWing
-    wing_mass: np.ndarray  # (n, n): wing structure mass on the tip DOFs
-    structural_stiffness: np.ndarray
-    structural_damping: np.ndarray
-    flap_map: np.ndarray  # (Nb, n): blade flap angle (without precone) = flap_map @ q
-    pitch_flap_map: np.ndarray  # (Nb, n): k_beta beta_G = pitch_flap_map @ q
+    wing: WingParts
+    hub_springs: object  # sim.system.hubs.HubSprings
+    hinge_stiffness: np.ndarray  # (n, n): the blades' own flap (coning) hinge springs
+    hinge_damping: np.ndarray
+    hub_flap_map: np.ndarray  # (Nb, n): the hub's root flap beta_G = G q
+    own_flap_map: np.ndarray  # (Nb, n): the blades' own flap coordinates
+    own_pitch_flap_map: np.ndarray  # (Nb, n): k_beta times the flap of the blades' own hinges where coupled
     lag_indices: np.ndarray
     layout_indices: LayoutIndices
     aerodynamics: AerodynamicTheory
-    wing_mode_frequencies: np.ndarray
-    lumped_wing_mass: np.ndarray  # (6, 6) wing + pylon + rotor as a rigid lump at the hub (in-vacuo wing modes)
     wing_elements: WingElementTerms | None  # the wing in finite elements, None: condensed
+
+    @property
+    def flap_map(self) -> np.ndarray:
+        """(Nb, n): the blade flap angle (without precone) = flap_map @ q, the hub's and the blades' own."""
+        return self.hub_flap_map + self.own_flap_map
 
     @classmethod
     def build(cls, parameters: SystemParameters, layout: DofLayout, wing_element_count: int | None,
@@ -475,222 +418,36 @@ class _SharedData:
         # where the hub's teeter is the differential flap (not coupled: k_beta acts on beta_G), else one hinge per
         # blade, whose flap is that blade's beta_G (coupled)
         n = layout.count
-        hub_flap = hub.root_flap_map(layout)
-        pitch_flap_map = rotor.pitch_flap_coupling * hub_flap
-        flap_map = hub_flap.copy()
-        springs = hub.springs(layout, props.blade_second_moment)
-        stiffness, damping = springs.stiffness.copy(), springs.damping.copy()
+        own_flap, own_pitch_flap = np.zeros((nb, n)), np.zeros((nb, n))
+        stiffness, damping = np.zeros((n, n)), np.zeros((n, n))
         if DofKind.CONING in {dof.kind for dof in layout.dofs}:
             coning = layout.index("coning")
-            flap_map[:, coning] = 1.0
+            own_flap[:, coning] = 1.0
             stiffness[coning, coning] = nb * props.coning_stiffness
             damping[coning, coning] = nb * props.flap_damping
         else:
             for m in range(nb):
                 i = layout.index(f"flap_{m + 1}")
-                flap_map[m, i] = 1.0
-                pitch_flap_map[m, i] = rotor.pitch_flap_coupling
+                own_flap[m, i] = 1.0
+                own_pitch_flap[m, i] = rotor.pitch_flap_coupling
                 stiffness[i, i] = props.coning_stiffness
                 damping[i, i] = props.flap_damping
         rotor_polar = nb * props.blade_second_moment + props.hub_polar_inertia
         parts = wing_parts(parameters, nb * props.blade_mass, rotor_polar)
-        wing = parts.wing
-        stiffness[:6, :6] += wing.stiffness
-        wing_mass = np.zeros((n, n))
-        wing_mass[:6, :6] = wing.mass
-        damping[:6, :6] += parts.damping
         wing_elements = None
         if wing_element_count is not None:
             wing_elements = WingElementTerms.build(parameters, parts.lumped_mass, n, wing_element_count)
-            wing_elements.add_structure(wing_mass, damping, stiffness)
-        aerodynamics = section_aerodynamics(parameters, aerodynamic_theory)
-        lumped, wing_frequencies = parts.lumped_mass, parts.mode_frequencies
-        indices = LayoutIndices.of(layout)
         return cls(
             props,
-            wing,
-            wing_mass,
+            parts,
+            hub.springs(layout, props.blade_second_moment),
             stiffness,
             damping,
-            flap_map,
-            pitch_flap_map,
+            hub.root_flap_map(layout),
+            own_flap,
+            own_pitch_flap,
             np.array(layout.indices(DofKind.BLADE_LAG)),
-            indices,
-            aerodynamics,
-            wing_frequencies,
-            lumped,
+            LayoutIndices.of(layout),
+            section_aerodynamics(parameters, aerodynamic_theory),
             wing_elements,
         )
-
-
-
-@dataclass(frozen=True)
-class RigidResidualStructure:
-    """What the rigid-blade residual is specialised on (hashable; a compiled residual is built once per structure):
-    the layout's wing-tip and azimuth indices, the blade count, the lag coordinates, whether airloads act."""
-
-    layout_indices: LayoutIndices
-    blade_count: int
-    lag_indices: tuple[int, ...]
-    vacuum: bool
-
-
-class RigidResidualData(NamedTuple):
-    """Every number the rigid-blade residual reads, SI (a pytree: the compiled residual takes it as an argument, so
-    that another operating point or parameter set reuses the compiled code)."""
-
-    rotational_speed: float
-    precone: float
-    hinge_offset: float
-    mast_height: float
-    pylon_centre_of_mass_forward: float
-    pylon_mass: float
-    pylon_inertia: np.ndarray  # (3, 3) body axes
-    hub_inertia: np.ndarray  # (3, 3) hub axes
-    blade_mass: float
-    blade_first_moment: float
-    blade_second_moment: float
-    station_span: np.ndarray  # (K,) from the hinge [m]
-    station_weight: np.ndarray  # (K,) [m]
-    station_twist: np.ndarray  # (K,) [rad]
-    flap_map: np.ndarray  # (Nb, n)
-    pitch_flap_map: np.ndarray  # (Nb, n)
-    flight_speed: float
-    induced_velocity: float
-    collective: float
-    aerodynamics: AerodynamicTheory
-    linear_stiffness: np.ndarray  # (n, n)
-    linear_damping: np.ndarray  # (n, n)
-    wing_mass: np.ndarray  # (n, n)
-
-
-def rigid_residual(structure: RigidResidualStructure, data: RigidResidualData, t, q, qd, qdd):
-    """R = Q_inertia - Q_aero + K_s q + C_s qdot + M_w qddot (module docstring) for (B,) times and (B, n) states;
-    NumPy or JAX arrays (``sim.system.jets.namespace``)."""
-    kin = _kinematics(structure, data, t, q, qd, qdd)
-    inertia = _inertial_forces(data, kin, structure.layout_indices)
-    aero = 0.0 if structure.vacuum else _aerodynamic_forces(data, kin)[0]
-    structural = q @ data.linear_stiffness.T + qd @ data.linear_damping.T + qdd @ data.wing_mass.T
-    return inertia - aero + structural
-
-
-def rigid_rotor_loads(structure: RigidResidualStructure, data: RigidResidualData, t, q, qd, qdd):
-    """(B, 2): rotor thrust along the shaft [N] and the aerodynamic torque on the rotor azimuth [N m] (positive drives
-    the rotor)."""
-    xp = jets.namespace(t, q, qd, qdd)
-    kin = _kinematics(structure, data, t, q, qd, qdd)
-    generalized, resultant = _aerodynamic_forces(data, kin)
-    shaft = kin.hub_rotation[0, :, :, 2]
-    thrust = xp.sum(resultant * shaft, axis=-1)
-    return xp.stack([thrust, generalized[:, structure.layout_indices.rotor_azimuth]], axis=-1)
-
-
-def _kinematics(structure: RigidResidualStructure, data: RigidResidualData, t, q, qd, qdd) -> _Kinematics:
-    """Jets (value, rate, acceleration) of the actual motion and partial velocities dr/dq_i.
-
-    Partial velocities are geometric: a point p downstream of a rotational joint of world axis a through the
-    point o moves by dp/dtheta = a x (p - o); translations move every point by their unit vector.
-    """
-    xp = jets.namespace(t, q, qd, qdd)
-    index = structure.layout_indices
-    blade_count = structure.blade_count
-    lag_indices = np.array(structure.lag_indices)
-    q_jet = xp.stack([q, qd, qdd])  # (3, B, n)
-    motion = wing_tip_motion(data.mast_height, data.pylon_centre_of_mass_forward, q_jet, index)
-    hub = motion.hub
-    frames = rotor_frames(motion, q_jet, t, data.rotational_speed, blade_count, index)
-    rotating = frames.rotating  # (3, B, Nb, 3, 3)
-    # flap hinges at the offset e: the hub's root flap beta_G and the blade's own flap coordinates (data.flap_map)
-    flapped = flapped_frames(frames, root_flap(q_jet, data.flap_map, data.precone))
-    blade_frame = jets.matmul(flapped, jets.rotation(2, q_jet[..., lag_indices]))
-    axis = blade_frame[..., :, 0]  # (3, B, Nb, 3)
-    hinge = hub[:, :, None, :] + data.hinge_offset * rotating[..., :, 0]
-
-    tip_axes = motion.tip_axes  # world rotation axis of each wing-tip rotation DOF (B, n, 3)
-    shaft = frames.shaft  # z_H (B, 3)
-    hinge_partial = motion.partials(hinge[0])  # (B, n, Nb, 3)
-    hinge_partial = jets.replaced(hinge_partial, (slice(None), index.rotor_azimuth),
-                                  jets.cross(shaft[:, None, :], hinge[0] - hub[0][:, None, :]))
-    # blade axis direction: rotations of every upstream joint
-    flap_axis = frames.flap_axes  # (B, Nb, 3)
-    lag_axis = flapped[0][..., :, 2]
-    joint_axes = tip_axes[:, :, None, :] + np.zeros((1, 1, blade_count, 1))
-    joint_axes = jets.replaced(joint_axes, (slice(None), index.rotor_azimuth), shaft[:, None, :])
-    joint_axes = joint_axes + data.flap_map.T[None, :, :, None] * flap_axis[:, None]
-    joint_axes = jets.replaced(joint_axes, (slice(None), lag_indices, np.arange(blade_count)), lag_axis)
-    axis_partial = jets.cross(joint_axes, axis[0][:, None])  # (B, n, Nb, 3)
-    return _Kinematics(
-        blade_angular_partial=joint_axes,
-        motion=motion,
-        frames=frames,
-        wing_rotation=motion.wing_rotation,
-        pylon_centre=motion.pylon_centre,
-        hub=hub,
-        hub_rotation=frames.hub_rotation,
-        hinge=hinge,
-        blade_frame=blade_frame,
-        axis=axis,
-        pitch_flap=pitch_flap(q_jet, data.pitch_flap_map),
-        hinge_partial=hinge_partial,
-        axis_partial=axis_partial,
-    )
-
-
-def _inertial_forces(data: RigidResidualData, kin: _Kinematics, index: LayoutIndices):
-    """Blades: Q_i = dr_e/dq_i . (M a_e + S b'') + db/dq_i . (S a_e + I b''); pylon and hub rigid bodies."""
-    hinge_acc = kin.hinge[2]  # (B, Nb, 3)
-    axis_acc = kin.axis[2]
-    force_hinge = data.blade_mass * hinge_acc + data.blade_first_moment * axis_acc
-    force_axis = data.blade_first_moment * hinge_acc + data.blade_second_moment * axis_acc
-    q_blades = jets.contract("bimk,bmk->bi", kin.hinge_partial, force_hinge) + jets.contract(
-        "bimk,bmk->bi", kin.axis_partial, force_axis
-    )
-    return q_blades + pylon_and_hub_inertial_forces(kin.motion, kin.frames, index.rotor_azimuth, data.pylon_mass,
-                                                    data.pylon_inertia, data.hub_inertia)
-
-
-def _aerodynamic_forces(data: RigidResidualData, kin: _Kinematics):
-    """Generalised airloads (B, n) and the resultant blade airload (B, 3) in inertial components."""
-    xp = jets.namespace(kin.hinge)
-    s = data.station_span  # (K,)
-    frame = kin.blade_frame  # (3, B, Nb, 3, 3)
-    hinge = kin.hinge  # (3, B, Nb, 3)
-    axis = kin.axis
-    point_velocity = hinge[1][..., None, :] + s[:, None] * axis[1][..., None, :]  # (B, Nb, K, 3)
-    point_acceleration = hinge[2][..., None, :] + s[:, None] * axis[2][..., None, :]
-    motion = station_air_motion(frame, point_velocity, point_acceleration, kin.frames, data.flight_speed,
-                                data.induced_velocity)
-    relative_blade, acceleration_blade = motion.relative_velocity, motion.acceleration
-    acceleration_relative = motion.acceleration_relative_to_air
-    frame_t = xp.swapaxes(frame[0], -1, -2)  # inertial -> blade
-    omega_blade, _ = jets.angular_velocity(frame)  # inertial comps (B, Nb, 3)
-    omega_blade_b = jets.contract("bmij,bmj->bmi", frame_t, omega_blade)
-    pitch = data.collective + data.station_twist + kin.pitch_flap[0][..., None]  # (B, Nb, K)
-    pitch_rate = omega_blade_b[..., 0][..., None] + kin.pitch_flap[1][..., None]
-    cos_p, sin_p = xp.cos(pitch), xp.sin(pitch)
-    stations = xp.zeros_like(pitch)
-    loads = data.aerodynamics.section_loads(SectionKinematics(
-        chordwise_air_velocity=cos_p * relative_blade[..., 1] + sin_p * relative_blade[..., 2],
-        normal_air_velocity=-sin_p * relative_blade[..., 1] + cos_p * relative_blade[..., 2],
-        normal_acceleration=-sin_p * acceleration_blade[..., 1] + cos_p * acceleration_blade[..., 2],
-        normal_acceleration_relative_to_air=-sin_p * acceleration_relative[..., 1] + cos_p * acceleration_relative[..., 2],
-        pitch_rate=pitch_rate,
-        pitch_rate_relative_to_blade=stations + kin.pitch_flap[1][..., None],
-        pitch_acceleration_relative_to_blade=stations + kin.pitch_flap[2][..., None],
-        aerodynamic_centre_forward_of_axis=stations,
-    ))
-    f_y, f_z = loads.chordwise_force, loads.normal_force
-    force_blade = xp.stack([xp.zeros_like(f_y), cos_p * f_y - sin_p * f_z, sin_p * f_y + cos_p * f_z], axis=-1)
-    force = jets.contract("bmij,bmkj->bmki", frame[0], force_blade) * data.station_weight[:, None]  # (B,Nb,K,3)
-    # partial velocities of the stations: dr/dq_i = dr_e/dq_i + s db/dq_i
-    total_hinge = force.sum(axis=2)  # (B, Nb, 3)
-    total_axis = jets.contract("bmkj,k->bmj", force, s)
-    generalized = jets.contract("bimk,bmk->bi", kin.hinge_partial, total_hinge) + jets.contract(
-        "bimk,bmk->bi", kin.axis_partial, total_axis
-    )
-    if loads.pitching_moment is not None:
-        # couples about the blade axis, working on the blade's rotations (not on its own flap and lag hinges, whose
-        # axes are normal to it)
-        couple = jets.contract("bmk,bmj->bmj", loads.pitching_moment * data.station_weight, axis[0])
-        generalized = generalized + jets.contract("bimk,bmk->bi", kin.blade_angular_partial, couple)
-    return generalized, total_hinge.sum(axis=1)

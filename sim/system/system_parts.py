@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -16,6 +17,9 @@ from sim.caveats import Caveat, CaveatKind
 from sim.system.frames import wing_tip_rotation
 from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, SystemParameters
 from sim.structure.wing import CondensedWing, modal_damping_matrix, rigid_body_mass_matrix
+
+if TYPE_CHECKING:
+    from sim.structure.wing_finite_elements import WingElementTerms
 
 
 AERODYNAMIC_STATIONS = 12
@@ -127,6 +131,39 @@ def wing_parts(parameters: SystemParameters, rotor_mass: float, rotor_polar_iner
     )
     damping, frequencies = modal_damping_matrix(lumped, wing.stiffness, parameters.wing.structural_loss_factor)
     return WingParts(wing, damping, lumped, frequencies)
+
+
+class LinearStructure(NamedTuple):
+    """The linear part of the residual, K q + C qdot + M qddot - F, on the system coordinates: stiffness, damping and
+    mass (n, n) [N/m, N s/m, kg and their angular forms] and the constant load F (n,)."""
+
+    stiffness: np.ndarray
+    damping: np.ndarray
+    mass: np.ndarray
+    load: np.ndarray
+
+
+def wing_and_hub_linear_structure(parameters: SystemParameters, dimension: int, wing: WingParts,
+                                  wing_elements: WingElementTerms | None, hub_springs, aerodynamics,
+                                  flight_speed: float, vacuum: bool) -> LinearStructure:
+    """The system's own linear terms on ``dimension`` coordinates, to which a blade model adds its blades': the
+    condensed wing's structure, modal damping and strip aerodynamics at ``flight_speed`` (none in vacuo; the section
+    theory's compressibility factor), its finite-element corrections, and the hub's springs and dampers
+    (``sim.system.hubs.HubSprings``); no constant load."""
+    n = dimension
+    aerodynamic_state = (0.0 if vacuum else flight_speed, parameters.air_density,
+                         float(aerodynamics.compressibility_factor(np.array(flight_speed))))
+    wing_aero_k, wing_aero_c = wing.wing.aerodynamic_matrices(*aerodynamic_state)
+    stiffness, damping, mass = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    stiffness[:6, :6] = wing.wing.stiffness + wing_aero_k
+    damping[:6, :6] = wing.damping + wing_aero_c
+    mass[:6, :6] = wing.wing.mass
+    if wing_elements is not None:
+        wing_elements.add_structure(mass, damping, stiffness)
+        wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
+    stiffness += hub_springs.stiffness
+    damping += hub_springs.damping
+    return LinearStructure(stiffness, damping, mass, np.zeros(n))
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,7 +21,8 @@ from sim.config import load_config
 from sim.system.finite_differences import difference_jacobians
 from sim.system.models import build_model
 from sim.parameters import HubType
-from sim.system.rigid_blade_model import OperatingPoint, rigid_residual
+from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.system_residual import system_residual
 
 REFERENCE = Path(__file__).parent / "data" / "residual_reference_fd7ed67.npz"
 OPERATING_POINT = OperatingPoint(1.1, 0.55, 0.4)
@@ -121,7 +122,7 @@ def test_another_operating_point_and_parameter_set_reuse_the_compiled_code(param
     model = build_model(parameters, "rigid").with_operating_point(OPERATING_POINT)
     t, q, qd, qdd = random_states(model, seed=5, count=2)
     first = model.residual(t, q, qd, qdd)
-    compiled = compiled_residual(rigid_residual, model.residual_structure)
+    compiled = compiled_residual(system_residual, model.residual_structure)
     before = compiled.compilations
     other = model.with_operating_point(OperatingPoint(0.6, 0.3, 0.1))
     heavier = model.with_parameters(replace(parameters, pylon=replace(parameters.pylon,
@@ -167,16 +168,16 @@ def test_the_traced_function_is_kept_on_disk_and_gives_the_same_numbers(paramete
     monkeypatch.setenv("WHIRLFLUTTER_JAX_CACHE", str(tmp_path))
     model = build_model(parameters, "rigid").with_operating_point(OPERATING_POINT)
     t, q, qd, qdd = random_states(model, seed=17, count=2)
-    first = CompiledResidual(rigid_residual, model.residual_structure)
+    first = CompiledResidual(system_residual, model.residual_structure)
     values = first.evaluate(model._packed_data, t, q, qd, qdd)
     files = sorted(exported_directory().glob("*.jax-exported"))
     assert first.traced == 1 and len(files) == 1
-    second = CompiledResidual(rigid_residual, model.residual_structure)
+    second = CompiledResidual(system_residual, model.residual_structure)
     assert np.array_equal(second.evaluate(model._packed_data, t, q, qd, qdd), values)
     assert second.traced == 0 and second.compilations == 1
     assert _row_scaled_difference(values, model.numpy_residual(t, q, qd, qdd)) < 1e-12
     files[0].write_bytes(b"not an exported function")
-    third = CompiledResidual(rigid_residual, model.residual_structure)
+    third = CompiledResidual(system_residual, model.residual_structure)
     assert np.array_equal(third.evaluate(model._packed_data, t, q, qd, qdd), values)
     assert third.traced == 1 and files[0].read_bytes() != b"not an exported function"
 

@@ -211,7 +211,7 @@ def test_the_removed_condensed_terms_are_the_models_wing_terms(parameters, name)
     cond = condensed_wing_matrices(model)
     assert np.array_equal(model.linear_stiffness[:6, :6], cond.stiffness)
     assert np.array_equal(model.linear_damping[:6, :6], cond.damping)
-    mass = model.linear_mass if name == "elastic" else model._shared.wing_mass
+    mass = model.linear_mass
     assert np.array_equal(mass[:6, :6], cond.mass)
 
 

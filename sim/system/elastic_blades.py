@@ -1,65 +1,34 @@
-"""The elastic-blade residual as one pure function of its data, for NumPy and for XLA (``sim.system.compiled_residual``):
-``elastic_residual(structure, data, t, q, qdot, qddot)``. The physics is documented in ``sim.system.elastic_blade_model``
-(which builds the data and holds the contract); this module evaluates it.
+"""Elastic blades in modes as a component of the system residual (``sim.system.system_residual.BladeComponent``):
+the blades of the paper's elastic-blade analysis (II.C), whose physics ``sim.system.elastic_blade_model`` documents
+(it builds the data and holds the model's contract); this module evaluates their kinematics and loads, for NumPy and
+for XLA (``sim.system.compiled_residual``).
 
-``ElasticResidualStructure`` is what the code branches on (hashable: one compiled program per structure and batch
-size); ``ElasticResidualData`` holds every number it reads (another operating point, trim deflection or parameter set is
-new data for the same program). Jets (value, rate, acceleration) throughout (``sim.system.jets``), no in-place writes:
-a modal force is added to the system coordinates by the constant selection of ``_to_system``.
+``ElasticBlades`` is what the code branches on (the modal coordinates, the coordinate count, whether the sections
+have mass-centre or tension-centre offsets); ``ElasticBladeData`` holds every number it reads (another operating
+point, trim deflection or parameter set is new data for the same program). Jets (value, rate, acceleration)
+throughout (``sim.system.jets``), no in-place writes: a modal force is added to the system coordinates by the
+constant selection of ``_to_system``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from sim.aerodynamics.section_kinematics import AerodynamicTheory, SectionKinematics
 from sim.structure.blade_strain_energy import bending_torsion_coupling, tension_centre_energy
 from sim.system import jets
-from sim.system.rotor_kinematics import (
-    RotorFrames,
-    flapped_frames,
-    pitch_flap,
-    pylon_and_hub_inertial_forces,
-    resultant_generalized_forces,
-    root_flap,
-    rotor_frames,
-    station_air_motion,
-)
-from sim.system.system_parts import LayoutIndices, WingTipMotion, wing_tip_motion
+from sim.system.rotor_kinematics import RotorFrames, flapped_frames
+from sim.system.system_parts import WingTipMotion
+from sim.system.system_residual import BladeStations, SystemKinematics
 
 
-@dataclass(frozen=True)
-class ElasticResidualStructure:
-    """What the elastic-blade residual is specialised on: the layout's wing-tip and azimuth indices, the blade count,
-    the modal coordinates of each blade (N_b tuples of K indices), the coordinate count, whether airloads act, and
-    whether the sections have mass-centre or tension-centre offsets (their terms are skipped where zero)."""
-
-    layout_indices: LayoutIndices
-    blade_count: int
-    mode_indices: tuple[tuple[int, ...], ...]
-    dimension: int
-    vacuum: bool
-    has_mass_centre_offset: bool
-    has_tension_centre_offset: bool
-
-
-class ElasticResidualData(NamedTuple):
-    """Every number the elastic-blade residual reads, SI (a pytree). Blade modes Phi (K of them) sampled at the
+class ElasticBladeData(NamedTuple):
+    """Every number the elastic blades read, SI (a pytree). Blade modes Phi (K of them) sampled at the
     aerodynamic stations (S), the coupling points of the bending-torsion energy (C) and the mass points (P); inertia
     integrals of ``sim.structure.blade_modal_basis``."""
 
-    rotational_speed: float
-    precone: float
-    pitch_flap_coupling: float  # k_beta
-    mast_height: float
-    pylon_centre_of_mass_forward: float
-    pylon_mass: float
-    pylon_inertia: np.ndarray  # (3, 3) wing-tip axes
-    hub_inertia: np.ndarray  # (3, 3) hub axes
-    flap_map: np.ndarray  # (Nb, n) the hub's root flap map G
     blade_mass: float
     blade_first_moment: float
     blade_second_moment: float
@@ -102,78 +71,49 @@ class ElasticResidualData(NamedTuple):
     point_lag_curvature: np.ndarray
     point_flap_curvature: np.ndarray
     point_foreshortening: np.ndarray  # (P, K, K)
-    flight_speed: float
-    induced_velocity: float
-    collective: float
-    aerodynamics: AerodynamicTheory
-    linear_stiffness: np.ndarray  # (n, n)
-    linear_damping: np.ndarray
-    linear_mass: np.ndarray
-    linear_load: np.ndarray  # (n,)
 
 
 class ElasticKinematics(NamedTuple):
-    motion: WingTipMotion
-    frames: RotorFrames  # hub rotating frames
-    frame: np.ndarray  # (3, B, Nb, 3, 3) blade frames (flapped by precone + beta_G)
-    eta: np.ndarray  # (3, B, Nb, K) modal coordinate jets
-    pitch_flap: np.ndarray  # (3, B, Nb) k_beta beta_G
+    """The system's kinematics, the blade frames (3, B, Nb, 3, 3) (the hub rotating frames flapped by precone +
+    beta_G) and the modal coordinates' jets (3, B, Nb, K)."""
+
+    system: SystemKinematics
+    frame: np.ndarray
+    eta: np.ndarray
+
+    @property
+    def motion(self) -> WingTipMotion:
+        return self.system.motion
+
+    @property
+    def frames(self) -> RotorFrames:
+        return self.system.frames
+
+    @property
+    def pitch_flap(self) -> np.ndarray:
+        """Jets (3, B, Nb) of k_beta beta_G."""
+        return self.system.pitch_flap
 
 
-def elastic_residual(structure: ElasticResidualStructure, data: ElasticResidualData, t, q, qd, qdd):
-    """R = Q_inertia - Q_aero + K q + C qdot + M qddot - F + dDeltaU/deta for (B,) times and (B, n) states."""
-    kin = kinematics(structure, data, t, q, qd, qdd)
-    result = _blade_inertial_forces(structure, data, kin) + pylon_and_hub_inertial_forces(
-        kin.motion, kin.frames, structure.layout_indices.rotor_azimuth, data.pylon_mass, data.pylon_inertia,
-        data.hub_inertia)
-    if not structure.vacuum:
-        result = result - _aerodynamic_forces(structure, data, kin)[0]
-    result = (result + q @ data.linear_stiffness.T + qd @ data.linear_damping.T + qdd @ data.linear_mass.T
-              - data.linear_load)
-    return result + _to_system(structure, nonlinear_strain_energy(structure, data, kin.eta[0])[1])
-
-
-def elastic_rotor_loads(structure: ElasticResidualStructure, data: ElasticResidualData, t, q, qd, qdd):
-    """(B, 2): rotor thrust along the shaft [N] and the aerodynamic torque on the rotor azimuth [N m]."""
-    xp = jets.namespace(t, q, qd, qdd)
-    kin = kinematics(structure, data, t, q, qd, qdd)
-    generalized, resultant = _aerodynamic_forces(structure, data, kin)
-    thrust = xp.sum(resultant * kin.frames.shaft, axis=-1)
-    return xp.stack([thrust, generalized[:, structure.layout_indices.rotor_azimuth]], axis=-1)
-
-
-def _to_system(structure: ElasticResidualStructure, modal):
+def _to_system(component: "ElasticBlades", modal):
     """(B, n): modal forces (B, Nb, K) on the blades' modal coordinates of the system."""
-    nb, k = len(structure.mode_indices), len(structure.mode_indices[0])
-    selection = np.zeros((nb * k, structure.dimension))
-    selection[np.arange(nb * k), np.array(structure.mode_indices).ravel()] = 1.0
+    nb, k = len(component.mode_indices), len(component.mode_indices[0])
+    selection = np.zeros((nb * k, component.dimension))
+    selection[np.arange(nb * k), np.array(component.mode_indices).ravel()] = 1.0
     return modal.reshape(modal.shape[0], nb * k) @ selection
 
 
-def nonlinear_strain_energy(structure: ElasticResidualStructure, data: ElasticResidualData, eta):
+def nonlinear_strain_energy(component: "ElasticBlades", data: ElasticBladeData, eta):
     """The blade strain energy beyond the linear part, in the modal coordinates eta (B, Nb, K): the bending-torsion
     coupling DeltaU (``bending_torsion_coupling``) plus the tension-centre energy U_A (``tension_centre_energy``), both
     exact in phi; energy (B,) and forces (B, Nb, K)."""
     energy, forces = bending_torsion_coupling(eta, data.coupling_lag_curvature, data.coupling_flap_curvature,
                                               data.coupling_torsion, data.coupling_pitch, data)
-    if structure.has_tension_centre_offset:
+    if component.has_tension_centre_offset:
         tension, tension_forces = tension_centre_energy(eta, data.point_lag_curvature, data.point_flap_curvature,
                                                         data.point_torsion, data.point_pitch, data.point_tension_moment)
         energy, forces = energy + tension, forces + tension_forces
     return energy.sum(axis=-1), forces
-
-
-def kinematics(structure: ElasticResidualStructure, data: ElasticResidualData, t, q, qd, qdd) -> ElasticKinematics:
-    """Jets of the wing tip, the rotor frames, the blade root frames turned by precone + beta_G (the hub's root
-    flap, ``sim.system.hubs``), the modal coordinates and the pitch-flap coupling k_beta beta_G."""
-    xp = jets.namespace(t, q, qd, qdd)
-    index = structure.layout_indices
-    q_jet = xp.stack([q, qd, qdd])  # (3, B, n)
-    motion = wing_tip_motion(data.mast_height, data.pylon_centre_of_mass_forward, q_jet, index)
-    frames = rotor_frames(motion, q_jet, t, data.rotational_speed, structure.blade_count, index)
-    frame = flapped_frames(frames, root_flap(q_jet, data.flap_map, data.precone))  # (3, B, Nb, 3, 3)
-    eta = q_jet[..., np.array(structure.mode_indices)]  # (3, B, Nb, K)
-    return ElasticKinematics(motion, frames, frame, eta, pitch_flap(q_jet, data.pitch_flap_coupling * data.flap_map))
 
 
 def positions(kin: ElasticKinematics, radius, lag, flap, foreshortening=None):
@@ -193,29 +133,27 @@ def positions(kin: ElasticKinematics, radius, lag, flap, foreshortening=None):
     return kin.motion.hub[:, :, None, None, :] + jets.matvec(kin.frame[:, :, :, None], local)
 
 
-def generalized_point_forces(structure, data, kin, points, forces, lag, flap, foreshortening=None):
+def generalized_point_forces(component, kin, points, forces, lag, flap, foreshortening=None):
     """sum over points of (dr/dq_i) . f for forces (B, Nb, P, 3) at points (B, Nb, P, 3) (inertial comps) of the
     elastic axis with modal lag and flap shapes (P, K) and, if given, their foreshortening matrices G (P, K, K):
     dr/deta_k then also holds -c (G eta)_k, c = C e_1."""
     hub_moment = jets.cross(points - kin.motion.hub[0][:, None, None, :], forces).sum(axis=2)  # (B, Nb, 3)
-    generalized = resultant_generalized_forces(kin.motion, kin.frames, structure.layout_indices, data.flap_map,
-                                               forces.sum(axis=2), hub_moment)
+    generalized = kin.system.resultant_forces(forces.sum(axis=2), hub_moment)
     blade = jets.einsum("bmji,bmpj->bmpi", kin.frame[0], forces)  # blade-frame components
     modal = blade[..., 1] @ lag + blade[..., 2] @ flap  # (B, Nb, K)
     if foreshortening is not None:
         shortening = jets.einsum("pkl,bml->bmpk", foreshortening, kin.eta[0])
         modal = modal - jets.einsum("bmp,bmpk->bmk", blade[..., 0], shortening)
-    return generalized + _to_system(structure, modal)
+    return generalized + _to_system(component, modal)
 
 
-def _assemble_blade_loads(structure, data, kin, force, hub_moment, modal):
+def _assemble_blade_loads(component, kin, force, hub_moment, modal):
     """Generalised forces (B, n) of per-blade resultants: force (B, Nb, 3) and moment about the hub (B, Nb, 3)
     in inertial components, and the modal forces (B, Nb, K)."""
-    return resultant_generalized_forces(kin.motion, kin.frames, structure.layout_indices, data.flap_map, force,
-                                        hub_moment) + _to_system(structure, modal)
+    return kin.system.resultant_forces(force, hub_moment) + _to_system(component, modal)
 
 
-def _blade_inertial_forces(structure, data, kin):
+def _blade_inertial_forces(component, data, kin):
     """Generalised inertial forces of the blade mass points, sum_p m_p (dr_p/dq_i) . rddot_p, from the modal
     inertia integrals (no loop over the mass points; the same quadrature as the model's ``mechanical_energy``).
 
@@ -260,10 +198,9 @@ def _blade_inertial_forces(structure, data, kin):
              + jets.einsum("bmkl,bml->bmk", coupling1, eta[0]) + jets.einsum("bmkl,bml->bmk", coupling2, eta[1])
              + eta[2] @ data.product_trace.T)
     extra_force, extra_moment, extra_modal = foreshortening_inertial_loads(data, kin, w1, w2)
-    loads = _assemble_blade_loads(structure, data, kin, force + extra_force, moment + extra_moment,
-                                  modal + extra_modal)
-    if structure.has_mass_centre_offset:
-        loads = loads + _mass_centre_offset_loads(structure, data, kin)
+    loads = _assemble_blade_loads(component, kin, force + extra_force, moment + extra_moment, modal + extra_modal)
+    if component.has_mass_centre_offset:
+        loads = loads + _mass_centre_offset_loads(component, data, kin)
     return loads
 
 
@@ -282,7 +219,7 @@ def deformed_section_axes(cos, sin, lag_slope, flap_slope):
     return chord, normal
 
 
-def mass_centre_offsets(data: ElasticResidualData, kin: ElasticKinematics):
+def mass_centre_offsets(data: ElasticBladeData, kin: ElasticKinematics):
     """Jets (3, B, Nb, P, 3) of the offset d of the section mass centres from the elastic axis at the mass points,
     blade-frame components: e_g times the chord (eta) row of the deformed-section transformation T_dc (paper
     eq 8, second order in the slopes, exact in the pitch):
@@ -311,7 +248,7 @@ def mass_centre_offsets(data: ElasticResidualData, kin: ElasticKinematics):
     return d, along_pitch, along_lag_slope, along_flap_slope
 
 
-def _mass_centre_offset_loads(structure, data, kin):
+def _mass_centre_offset_loads(component, data, kin):
     """Generalised inertial forces added by the mass-centre offsets: with the section mass at
     r_g = r_e + C d (r_e the elastic-axis point with its foreshortening, d of ``mass_centre_offsets``),
         Q_i = sum m (dr_g/dq_i) . rddot_g = [sum m (dr_e/dq_i) . rddot_e]  (the modal inertia integrals)
@@ -325,8 +262,8 @@ def _mass_centre_offset_loads(structure, data, kin):
     offset = jets.matvec(kin.frame[:, :, :, None], d)
     mass = data.point_mass[:, None]
     relative = mass * offset[2]  # m (C d)'' at the elastic-axis points
-    generalized = generalized_point_forces(structure, data, kin, elastic_axis[0], relative, data.point_lag, data.point_flap,
-                              data.point_foreshortening)
+    generalized = generalized_point_forces(component, kin, elastic_axis[0], relative, data.point_lag, data.point_flap,
+                                           data.point_foreshortening)
     acceleration = mass * (elastic_axis[2] + offset[2])  # m rddot_g
     couple = jets.cross(offset[0], acceleration).sum(axis=2)
     in_blade = jets.einsum("bmji,bmpj->bmpi", kin.frame[0], acceleration)  # m C^T rddot_g
@@ -334,9 +271,9 @@ def _mass_centre_offset_loads(structure, data, kin):
     modal = (pitch_force @ data.point_torsion
              + xp.sum(along_lag_slope * in_blade, axis=-1) @ data.point_lag_slope
              + xp.sum(along_flap_slope * in_blade, axis=-1) @ data.point_flap_slope)
-    generalized = generalized + _assemble_blade_loads(structure, data, kin, xp.zeros_like(couple), couple, modal)
+    generalized = generalized + _assemble_blade_loads(component, kin, xp.zeros_like(couple), couple, modal)
     # the hub's flap pitches the blade by k_beta beta_G
-    return generalized + data.pitch_flap_coupling * (pitch_force @ data.point_outboard) @ data.flap_map
+    return generalized + (pitch_force @ data.point_outboard) @ kin.system.pitch_flap_map
 
 
 def foreshortening_inertial_loads(data, kin, w1, w2):
@@ -413,15 +350,16 @@ def foreshortening_inertial_loads(data, kin, w1, w2):
     return force, moment, modal - along
 
 
-def _aerodynamic_forces(structure, data, kin):
-    """Generalised airloads (B, n) and the resultant rotor airload (B, 3) in inertial components."""
+def _stations(data: ElasticBladeData, kin: ElasticKinematics) -> BladeStations:
+    """The aerodynamic stations on the foreshortened elastic axis; section pitch theta_0.75 + twist(r) - twist(0.75 R)
+    + k_beta beta_G + phi, its chord and normal axes those of the deformed section (``deformed_section_axes``); the
+    pitch rate that of the blade frame about its axis plus k_beta beta_G' + phi'. The apparent mass then takes the
+    acceleration relative to the air in the blade frame (``sim.system.rotor_kinematics.station_air_motion``), in
+    which steady rotation (coned or bent blade) is steady, so that it carries no steady load (thin-aerofoil theory in
+    the blade's own frame); the inertial acceleration C^T rddot alone would leave a spurious centripetal part."""
     xp = jets.namespace(kin.eta)
     points = positions(kin, data.station_radius, data.station_lag, data.station_flap, data.station_foreshortening)
     frame = kin.frame
-    # the apparent mass takes the acceleration relative to the air in the blade frame, in which steady rotation
-    # (coned or bent blade) is steady, so that it carries no steady load (thin-aerofoil theory in the blade's own
-    # frame); the inertial acceleration C^T rddot alone would leave a spurious centripetal part
-    air_motion = station_air_motion(frame, points[1], points[2], kin.frames, data.flight_speed, data.induced_velocity)
     eta = kin.eta
     lag_slope = eta[0] @ data.station_lag_slope.T  # (B, Nb, S)
     flap_slope = eta[0] @ data.station_flap_slope.T
@@ -429,34 +367,84 @@ def _aerodynamic_forces(structure, data, kin):
     omega_x = xp.sum(frame[0][..., :, 0] * omega_blade, axis=-1)
     torsion = eta[0] @ data.station_torsion.T
     torsion_rate = eta[1] @ data.station_torsion.T
-    pitch = data.collective + data.station_twist + kin.pitch_flap[0][..., None] + torsion
-    pitch_rate = omega_x[..., None] + kin.pitch_flap[1][..., None] + torsion_rate
+    pitch = kin.system.collective + data.station_twist + kin.pitch_flap[0][..., None] + torsion
     cos_p, sin_p = xp.cos(pitch), xp.sin(pitch)
-    v1, w1 = lag_slope, flap_slope
-    chord_axis, normal_axis = deformed_section_axes(cos_p, sin_p, v1, w1)
-    loads = data.aerodynamics.section_loads(SectionKinematics(
-        chordwise_air_velocity=xp.sum(chord_axis * air_motion.relative_velocity, axis=-1),
-        normal_air_velocity=xp.sum(normal_axis * air_motion.relative_velocity, axis=-1),
-        normal_acceleration=xp.sum(normal_axis * air_motion.acceleration, axis=-1),
-        normal_acceleration_relative_to_air=xp.sum(normal_axis * air_motion.acceleration_relative_to_air, axis=-1),
-        pitch_rate=pitch_rate,
+    chord_axis, normal_axis = deformed_section_axes(cos_p, sin_p, lag_slope, flap_slope)
+    return BladeStations(
+        frame=frame,
+        position=points[0],
+        velocity=points[1],
+        acceleration=points[2],
+        chord_axis=chord_axis,
+        normal_axis=normal_axis,
+        pitch_rate=omega_x[..., None] + kin.pitch_flap[1][..., None] + torsion_rate,
         pitch_rate_relative_to_blade=kin.pitch_flap[1][..., None] + torsion_rate,
         pitch_acceleration_relative_to_blade=kin.pitch_flap[2][..., None] + eta[2] @ data.station_torsion.T,
         aerodynamic_centre_forward_of_axis=xp.broadcast_to(data.station_centre_forward, pitch.shape),
-    ))
-    f_y, f_z, pitching_moment = loads
-    force_b = f_y[..., None] * chord_axis + f_z[..., None] * normal_axis
-    force = jets.einsum("bmij,bmkj->bmki", frame[0], force_b) * data.station_weight[:, None]
-    generalized = generalized_point_forces(structure, data, kin, points[0], force, data.station_lag, data.station_flap,
-                              data.station_foreshortening)
-    if pitching_moment is not None:
-        # a couple about the deformed section axis e_x' = (1, v', w') (first order in the slopes): work on the
-        # rotations of the blade frame and on the rotation of the T_dc section frame of the blade modes about
-        # e_x', d theta_x' = d phi + w' d v' (eq 8's lag-then-flap sequence), M (phi_k + w' v'_k)
-        moment = pitching_moment * data.station_weight  # (B, Nb, S)
-        axis_b = xp.stack([xp.ones_like(v1), v1, w1], axis=-1)
-        couple = jets.einsum("bmij,bmsj->bmi", frame[0], moment[..., None] * axis_b)
-        modal_moment = moment @ data.station_torsion + (moment * w1) @ data.station_lag_slope
-        generalized = generalized + _assemble_blade_loads(structure, data, kin, xp.zeros_like(couple), couple,
-                                                          modal_moment)
-    return generalized, force.sum(axis=(1, 2))
+        weight=data.station_weight,
+    )
+
+
+def _station_forces(component, data: ElasticBladeData, kin: ElasticKinematics, stations: BladeStations, force,
+                    couple):
+    """The virtual work of station forces (partial velocities of the foreshortened elastic axis) and of couples
+    about the deformed section axis e_x' = (1, v', w') (first order in the slopes), which work on the rotations of
+    the blade frame and on the rotation of the T_dc section frame of the blade modes about e_x',
+    d theta_x' = d phi + w' d v' (eq 8's lag-then-flap sequence): M (phi_k + w' v'_k)."""
+    xp = jets.namespace(kin.eta)
+    generalized = generalized_point_forces(component, kin, stations.position, force, data.station_lag,
+                                           data.station_flap, data.station_foreshortening)
+    if couple is None:
+        return generalized
+    eta = kin.eta
+    v1, w1 = eta[0] @ data.station_lag_slope.T, eta[0] @ data.station_flap_slope.T
+    axis_b = xp.stack([xp.ones_like(v1), v1, w1], axis=-1)
+    moment = jets.einsum("bmij,bmsj->bmi", kin.frame[0], couple[..., None] * axis_b)
+    modal_moment = couple @ data.station_torsion + (couple * w1) @ data.station_lag_slope
+    return generalized + _assemble_blade_loads(component, kin, xp.zeros_like(moment), moment, modal_moment)
+
+
+@dataclass(frozen=True)
+class ElasticBlades:
+    """The elastic-blade component (module docstring): the modal coordinates of each blade (N_b tuples of K
+    indices), the coordinate count, and whether the sections have mass-centre or tension-centre offsets (their terms
+    are skipped where zero)."""
+
+    label: ClassVar[str] = "elastic blades"
+
+    mode_indices: tuple[tuple[int, ...], ...]
+    dimension: int
+    has_mass_centre_offset: bool
+    has_tension_centre_offset: bool
+
+    def kinematics(self, data: ElasticBladeData, system: SystemKinematics) -> ElasticKinematics:
+        """The blade root frames (the hub rotating frames turned by precone + beta_G, the hub's root flap,
+        ``sim.system.hubs``) and the modal coordinates' jets."""
+        frame = flapped_frames(system.frames, system.root_flap)  # (3, B, Nb, 3, 3)
+        return ElasticKinematics(system, frame, system.q_jet[..., np.array(self.mode_indices)])
+
+    def inertial_forces(self, data: ElasticBladeData, blades: ElasticKinematics):
+        return _blade_inertial_forces(self, data, blades)
+
+    def stations(self, data: ElasticBladeData, blades: ElasticKinematics) -> BladeStations:
+        return _stations(data, blades)
+
+    def station_forces(self, data: ElasticBladeData, blades: ElasticKinematics, stations: BladeStations, force,
+                       couple):
+        return _station_forces(self, data, blades, stations, force, couple)
+
+    def strain_forces(self, data: ElasticBladeData, blades: ElasticKinematics):
+        """The bending-torsion coupling and tension-centre forces (``nonlinear_strain_energy``)."""
+        return _to_system(self, nonlinear_strain_energy(self, data, blades.eta[0])[1])
+
+    def kinetic_energy(self, data: ElasticBladeData, blades: ElasticKinematics):
+        """1/2 sum m |rdot|^2 over the mass points on the foreshortened elastic axis (at the section mass centres
+        where they are offset). NumPy."""
+        points = positions(blades, data.point_radius, data.point_lag, data.point_flap, data.point_foreshortening)
+        if self.has_mass_centre_offset:
+            points = points + jets.matvec(blades.frame[:, :, :, None], mass_centre_offsets(data, blades)[0])
+        return 0.5 * np.einsum("p,bmpk,bmpk->b", data.point_mass, points[1], points[1])
+
+    def strain_energy(self, data: ElasticBladeData, blades: ElasticKinematics):
+        """DeltaU + U_A (``nonlinear_strain_energy``)."""
+        return nonlinear_strain_energy(self, data, blades.eta[0])[0]
