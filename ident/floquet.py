@@ -32,6 +32,12 @@ Monodromy matrix
     of the matrix error), or at ``maximum_steps``; a level that overflows restarts the table. Fixed mode (``steps``
     given): the raw level with that many steps, and the step-halving estimate |Lambda_m - Lambda_(m/2)| / 63.
 
+    Blade passages: where A(t + T/N) = S A(t) S^-1 (an N-bladed rotor in axial flight, S the signed permutation of
+    one blade passage; ``passage_symmetry``), only the first passage of each level is integrated: y(t) =
+    S^-1 x(t + T/N) solves the same equation, so Phi(t + T/N) = S Phi(t) S^-1 Phi(T/N) and Phi(T) = S^N (S^-1
+    Phi(T/N))^N; the later passages' sample propagators are S^k B S^-k. The Romberg table and its estimate act on
+    the composed monodromy as on the integrated one (the composition is a smooth function of Phi(T/N)).
+
     Why this scheme (``bench/bench_floquet.py``, rotor-like system, n = 26): to reach 1e-8 on the multipliers the
     sixth-order scheme with one Richardson step needs 64 steps against 128 for the fourth-order commutator scheme
     (one exponential and one commutator per step instead of three commutators), and at 1e-10 128 against 512; the
@@ -180,6 +186,8 @@ class FloquetResult:
         error_estimate: estimated error of the multipliers, max_k |dLambda_k| / max(1, |Lambda_k|).
         monodromy_error_estimate: the same difference for the matrix, ||dPhi||_F / ||Phi||_F.
         converged: error_estimate <= tolerance.
+        integrated_passages: N where the monodromy was composed from the first of N symmetric passages
+            (``floquet``'s ``passage_symmetry``), 1 where the whole period was integrated.
     """
 
     period: float
@@ -203,6 +211,7 @@ class FloquetResult:
     error_estimate: float
     monodromy_error_estimate: float
     converged: bool
+    integrated_passages: int = 1
 
     def __post_init__(self) -> None:
         for value in vars(self).values():
@@ -269,6 +278,12 @@ class _SystemMatrixSource:
         if np.iscomplexobj(value) and not np.any(value.imag):
             value = value.real
         return value
+
+    def value_at(self, time: float) -> np.ndarray:
+        """A(time), unbalanced (the PeriodicMatrix evaluated, or the callable called and checked)."""
+        if self._periodic is not None:
+            return np.asarray(self._periodic(time))
+        return self._call(time, self.dimension)
 
     def write_linear_parts(self, start_times: np.ndarray, step: float, out: np.ndarray) -> None:
         """The five linear parts of the Magnus exponent (``_NODE_WEIGHTS`` rows) per step into out (m, 5, n, n)."""
@@ -414,12 +429,14 @@ def _chunk_steps(dimension: int) -> int:
 
 
 def _block_propagators(source: _SystemMatrixSource, workspace: _StepWorkspace, steps: int,
-                       block_count: int) -> np.ndarray:
-    """Balanced propagators over ``block_count`` equal consecutive blocks of a ``steps``-step level (b, n, n)."""
+                       block_count: int, computed_blocks: int | None = None) -> np.ndarray:
+    """Balanced propagators over ``block_count`` equal consecutive blocks of a ``steps``-step level (b, n, n), or
+    over the first ``computed_blocks`` of them only (then (computed_blocks, n, n))."""
     n = source.dimension
     step = source.period / steps
     block_steps = steps // block_count
     chunk_steps = workspace.linear.shape[0]
+    block_count = block_count if computed_blocks is None else computed_blocks
     propagators = np.empty((block_count, n, n), dtype=source.dtype)
 
     def step_exponentials(first_step: int, count: int) -> np.ndarray:
@@ -517,6 +534,86 @@ def _validated_weights(harmonic_weights, dimension: int) -> np.ndarray:
     return weights
 
 
+_SYMMETRY_TOLERANCE = 1e-9
+"""Largest ||A(t + T/N) - S A(t) S^-1||_max / ||A||_max accepted as a passage symmetry (interpolants of symmetric
+samples meet it to rounding, ~1e-14)."""
+
+
+def _validated_symmetry(source: _SystemMatrixSource, symmetry, passages, samples: int,
+                        steps: int | None) -> "_PassageSymmetry | None":
+    """The checked passage symmetry of :func:`floquet` (None for passages = 1 without a matrix)."""
+    if isinstance(passages, bool) or not isinstance(passages, (int, np.integer)) or passages < 1:
+        raise IdentificationError(f"passages must be a whole number >= 1, got {passages!r}")
+    if symmetry is None:
+        if passages != 1:
+            raise IdentificationError(f"passages = {passages} needs the passage_symmetry S with A(t + T/N) = "
+                                      "S A(t) S^-1")
+        return None
+    matrix = np.asarray(symmetry, dtype=float)
+    n = source.dimension
+    if matrix.shape != (n, n) or not np.all(np.isfinite(matrix)):
+        raise IdentificationError(f"passage_symmetry must be a finite ({n}, {n}) matrix, got shape {matrix.shape}")
+    if passages == 1:
+        return None
+    if samples % (4 * passages) or (steps is not None and steps % (2 * passages)):
+        raise IdentificationError(
+            f"with {passages} passages eigenvector_samples must be a multiple of {4 * passages} and steps of "
+            f"{2 * passages}, got {samples} and {steps}")
+    inverse = np.linalg.inv(matrix)
+    times = source.period * (np.arange(passages + 1) + 0.37) / (passages * (passages + 1))
+    shift = source.period / passages
+    for time in times:
+        here, there = source.value_at(time), source.value_at(time + shift)
+        scale = max(np.max(np.abs(here)), np.finfo(float).tiny)
+        mismatch = np.max(np.abs(there - matrix @ here @ inverse)) / scale
+        if mismatch > _SYMMETRY_TOLERANCE:
+            raise IdentificationError(
+                f"system_matrix does not have the passage symmetry: A(t + T/{passages}) differs from S A(t) S^-1 by "
+                f"{mismatch:.2e} of max |A| at t = {time:.6g} s; give the symmetry the system has, or passages = 1")
+    return _PassageSymmetry(matrix, int(passages), source.scaling)
+
+
+class _PassageSymmetry:
+    """A(t + T/N) = S A(t) S^-1 (``floquet``'s ``passage_symmetry``), in the balanced coordinates D^-1 S D.
+
+    With y(t) = S^-1 x(t + T/N), y' = A(t) y, so Phi(t + T/N) = S Phi(t) S^-1 Phi(T/N): the propagator over a block of
+    the (k+1)-th passage is S^k B S^-k of the block's in the first, and Phi(T) = S^N (S^-1 Phi(T/N))^N."""
+
+    def __init__(self, symmetry: np.ndarray, passages: int, scaling: np.ndarray) -> None:
+        self.balanced = symmetry * (scaling[None, :] / scaling[:, None])
+        self.inverse = np.linalg.inv(self.balanced)
+        self.power = np.linalg.matrix_power(self.balanced, passages)
+        self.passages = passages
+
+    def monodromy(self, first_passage: np.ndarray) -> np.ndarray:
+        """Phi(T) from Phi(T/N) (balanced)."""
+        reduced = self.inverse @ first_passage
+        result = reduced
+        for _ in range(self.passages - 1):
+            result = reduced @ result
+        return self.power @ result
+
+    def blocks(self, first_passage_blocks: np.ndarray) -> np.ndarray:
+        """The block propagators of the whole period (N k, n, n) from those of the first passage (k, n, n)."""
+        parts, current = [first_passage_blocks], first_passage_blocks
+        for _ in range(1, self.passages):
+            current = self.balanced @ current @ self.inverse
+            parts.append(current)
+        return np.concatenate(parts)
+
+
+def _level(source: _SystemMatrixSource, workspace: _StepWorkspace, steps: int, block_count: int,
+           symmetry: _PassageSymmetry | None) -> tuple[np.ndarray, np.ndarray]:
+    """(monodromy, block propagators) of a ``steps``-step level, balanced; with a passage symmetry only the first
+    passage is integrated (at least one block per passage)."""
+    if symmetry is None:
+        blocks = _block_propagators(source, workspace, steps, block_count)
+        return _ordered_product(blocks), blocks
+    block_count = max(block_count, symmetry.passages)
+    first = _block_propagators(source, workspace, steps, block_count, block_count // symmetry.passages)
+    return symmetry.monodromy(_ordered_product(first)), symmetry.blocks(first)
+
+
 @dataclass(frozen=True)
 class _Monodromy:
     """Result of the integration: unbalanced monodromy, balanced sample propagators, counters, estimates."""
@@ -529,35 +626,36 @@ class _Monodromy:
 
 
 def _integrate(source: _SystemMatrixSource, steps: int | None, samples: int, tolerance: float,
-               maximum_steps: int) -> _Monodromy:
-    """Monodromy by Romberg-extrapolated step doubling (``steps`` None) or with exactly ``steps`` steps."""
+               maximum_steps: int, symmetry: _PassageSymmetry | None = None) -> _Monodromy:
+    """Monodromy by Romberg-extrapolated step doubling (``steps`` None) or with exactly ``steps`` steps; with a
+    passage symmetry, from the first passage of each level."""
     workspace = _StepWorkspace(_chunk_steps(source.dimension), source.dimension, source.dtype)
     with np.errstate(over="ignore", invalid="ignore"):
-        return _integrate_levels(source, workspace, steps, samples, tolerance, maximum_steps)
+        return _integrate_levels(source, workspace, steps, samples, tolerance, maximum_steps, symmetry)
 
 
 def _integrate_levels(source: _SystemMatrixSource, workspace: _StepWorkspace, steps: int | None, samples: int,
-                      tolerance: float, maximum_steps: int) -> _Monodromy:
+                      tolerance: float, maximum_steps: int, symmetry: _PassageSymmetry | None) -> _Monodromy:
     """Body of :func:`_integrate` (overflow of a too-coarse level is detected by the finiteness check)."""
     unbalance = source.scaling[:, None] / source.scaling[None, :]
     if steps is not None:
         aligned = steps % samples == 0
-        finest = _block_propagators(source, workspace, steps, samples if aligned else 1)
-        monodromy = _ordered_product(finest)
-        coarse = _ordered_product(_block_propagators(source, workspace, steps // 2, 1))
+        monodromy, finest = _level(source, workspace, steps, samples if aligned else 1, symmetry)
+        coarse, _ = _level(source, workspace, steps // 2, 1, symmetry)
         divisor = 2.0**MAGNUS_ORDER - 1.0
         error = _matched_multiplier_difference(monodromy, coarse) / divisor
         matrix_error = _relative_matrix_difference(monodromy, coarse) / divisor
         if not aligned:
-            finest = _block_propagators(source, workspace, samples * math.ceil(steps / samples), samples)
+            _, finest = _level(source, workspace, samples * math.ceil(steps / samples), samples, symmetry)
         return _Monodromy(monodromy * unbalance, finest, steps, error, matrix_error)
     previous_row: list[np.ndarray] = []
     level_steps = samples // 4
     while level_steps < maximum_steps and source.period * source.norm_bound / level_steps > _MAXIMUM_STEP_NORM:
         level_steps *= 2
     while True:
-        blocks = _block_propagators(source, workspace, level_steps, samples if level_steps >= samples else 1)
-        row = [_ordered_product(blocks)]
+        monodromy, blocks = _level(source, workspace, level_steps, samples if level_steps >= samples else 1,
+                                   symmetry)
+        row = [monodromy]
         if not np.all(np.isfinite(row[0])):
             if 2 * level_steps > maximum_steps:
                 return _Monodromy(row[0] * unbalance, blocks, level_steps, math.inf, math.inf)
@@ -617,6 +715,8 @@ def floquet(
     eigenvector_samples: int = 64,
     real_multiplier_tolerance: float = 1e-8,
     maximum_steps: int = 2**15,
+    passage_symmetry: np.ndarray | None = None,
+    passages: int = 1,
 ) -> FloquetResult:
     """Floquet multipliers, exponents (branch from the dominant harmonic) and periodic eigenvectors of x' = A(t) x.
 
@@ -634,6 +734,12 @@ def floquet(
             (multiple of 4, >= 8; harmonics up to M/2 - 1 are resolved).
         real_multiplier_tolerance: relative size of Im Lambda below which a multiplier counts as real.
         maximum_steps: cap on the steps per period of the adaptive doubling.
+        passage_symmetry, passages: S (n, n) and N > 1 where A(t + T/N) = S A(t) S^-1 (the blade-passage symmetry of
+            an N-bladed rotor in axial flight, S a signed permutation of the coordinates): then only the first
+            passage T/N of each level is integrated and Phi(T) = S^N (S^-1 Phi(T/N))^N, the sample propagators of the
+            later passages S^k B S^-k (same multipliers and eigenvectors to the integration error, 1/N of the
+            work). Checked at N + 1 times between the samples; eigenvector_samples and steps must be multiples of
+            4 N and 2 N.
 
     Method, error estimate and branch rule: see the module docstring. Returns a :class:`FloquetResult`.
     """
@@ -642,7 +748,8 @@ def floquet(
     )
     source = _SystemMatrixSource(system_matrix, period)
     weights = _validated_weights(harmonic_weights, source.dimension)
-    integration = _integrate(source, steps, samples, tolerance, maximum_steps)
+    symmetry = _validated_symmetry(source, passage_symmetry, passages, samples, steps)
+    integration = _integrate(source, steps, samples, tolerance, maximum_steps, symmetry)
     monodromy = integration.monodromy
     if not np.all(np.isfinite(monodromy)):
         raise IdentificationError(
@@ -658,12 +765,12 @@ def floquet(
         condition_numbers = np.where(overlap > 0.0, 1.0 / overlap, np.inf)
     return _modal_result(
         integration, source, eigenvalues, right, condition_numbers, weights, samples, real_multiplier_tolerance,
-        tolerance,
+        tolerance, 1 if symmetry is None else symmetry.passages,
     )
 
 
 def _modal_result(integration, source, eigenvalues, right, condition_numbers, weights, samples,
-                  real_multiplier_tolerance, tolerance) -> FloquetResult:
+                  real_multiplier_tolerance, tolerance, passages) -> FloquetResult:
     """Branch rule, conjugate pairing, ordering and packaging (module docstring, 'Exponents and the branch rule')."""
     period = source.period
     angular_frequency = 2.0 * np.pi / period
@@ -761,4 +868,5 @@ def _modal_result(integration, source, eigenvalues, right, condition_numbers, we
         error_estimate=integration.error_estimate,
         monodromy_error_estimate=integration.monodromy_error_estimate,
         converged=bool(integration.error_estimate <= tolerance),
+        integrated_passages=passages,
     )

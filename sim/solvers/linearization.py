@@ -35,6 +35,18 @@ class PeriodicLinearSystem:
     state_matrices: np.ndarray  # (N, 2n, 2n)
     trim_displacement: np.ndarray
     residual_evaluations: int
+    passages: int = 1
+    """Blade passages whose symmetry filled the samples (``usable_passages``): M(t + T/N) = S M(t) S^T, the same for
+    C, K and, with diag(S, S), for A."""
+    passage_symmetry: np.ndarray | None = None
+    """S (n, n), the model's ``blade_passage_symmetry``, where ``passages`` > 1."""
+
+    @property
+    def state_passage_symmetry(self) -> np.ndarray | None:
+        """diag(S, S) (2n, 2n): A(t + T/N) = diag(S, S) A(t) diag(S, S)^T; None where ``passages`` is 1."""
+        if self.passage_symmetry is None:
+            return None
+        return np.kron(np.eye(2), self.passage_symmetry)
 
 
 def linearize(model, trim_displacement: np.ndarray, *, azimuth_samples: int = DEFAULT_AZIMUTH_SAMPLES,
@@ -43,9 +55,10 @@ def linearize(model, trim_displacement: np.ndarray, *, azimuth_samples: int = DE
     omega = model.parameters.rotor.rotational_speed
     period = period_fraction * 2.0 * math.pi / omega
     times = np.arange(azimuth_samples) * period / azimuth_samples
-    passages = _usable_passages(model, trim_displacement, azimuth_samples, period_fraction)
+    passages = usable_passages(model, trim_displacement, azimuth_samples, period_fraction)
     per_passage = azimuth_samples // passages
     mass, damping, stiffness, count = jacobians(model, times[:per_passage], trim_displacement)
+    symmetry = None
     if passages > 1:
         # M(t + j T/N_b) = S^j M(t) S^-j (blade-passage symmetry, S orthogonal), the same for C and K
         symmetry = model.blade_passage_symmetry()
@@ -60,10 +73,11 @@ def linearize(model, trim_displacement: np.ndarray, *, azimuth_samples: int = DE
     state[:, :n, n:] = np.eye(n)
     state[:, n:, :n] = -np.linalg.solve(mass, stiffness)
     state[:, n:, n:] = -np.linalg.solve(mass, damping)
-    return PeriodicLinearSystem(times, period, mass, damping, stiffness, state, np.asarray(trim_displacement), count)
+    return PeriodicLinearSystem(times, period, mass, damping, stiffness, state, np.asarray(trim_displacement), count,
+                                passages, symmetry)
 
 
-def _usable_passages(model, trim_displacement, azimuth_samples: int, period_fraction: float) -> int:
+def usable_passages(model, trim_displacement, azimuth_samples: int, period_fraction: float) -> int:
     """Blade passages per revolution whose symmetry may fill the samples: N_b when the samples divide evenly and the
     trim state is itself symmetric (S q* = q*, S the model's ``blade_passage_symmetry``); 1 otherwise."""
     blades = model.blade_count

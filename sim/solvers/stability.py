@@ -106,7 +106,8 @@ def analyze_point(
     displacement_weight = sum(np.diag(g.weight) for g in groups)
     weights = np.concatenate([displacement_weight / np.max(displacement_weight), np.zeros(n)])
     periodic = PeriodicMatrix.from_samples(system.state_matrices, system.period)
-    result = floquet(periodic, system.period, tolerance=floquet_tolerance, harmonic_weights=weights)
+    result = floquet(periodic, system.period, tolerance=floquet_tolerance, harmonic_weights=weights,
+                     passage_symmetry=system.state_passage_symmetry, passages=system.passages)
     units = np.flatnonzero(result.is_representative)
     fractions = participation(groups, result.periodic_eigenvectors[:, :n, units])
     caveats = tuple(c.at(inflow_ratio) for c in trim.caveats) + _floquet_caveats(result, inflow_ratio)
