@@ -6,7 +6,7 @@ For each tree (this one and a detached git worktree of ``--reference``, made und
 a fresh Python process measures, per blade model:
   - the baseline sweep (156 inflow ratios 0.05:1.6:0.01, critical inflow ratios refined, no point cache);
   - one Floquet point at lambda = 1.2 (trim + linearisation + monodromy + labels: ``sim.solvers.stability.analyze_point``),
-    median of several;
+    median of 21 (elastic 5) after two unmeasured ones;
   - the nonlinear simulation at 64 steps per revolution (generalised-alpha, a tip impulse), revolutions per second of
     wall time after the trim, in a short run (3 revolutions, 1 elastic) and in one of 20 (5 elastic);
 after one warm-up of each (its time, including any compilation or loading of compiled code, is printed apart).
@@ -52,8 +52,9 @@ out = {}
 start = time.perf_counter()
 analyze_point(model, 1.2)
 out["warm_up_point"] = time.perf_counter() - start
+analyze_point(model, 1.2)  # the first calls after loading compiled code run slower
 times = []
-for _ in range(7 if name == "rigid" else 3):
+for _ in range(21 if name == "rigid" else 5):
     start = time.perf_counter()
     analyze_point(model, 1.2)
     times.append(time.perf_counter() - start)

@@ -20,7 +20,7 @@ import numpy as np
 
 from sim.config import load_config
 from sim.system.elastic_blade_model import ElasticBladeModel
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.structure.rotating_beam import ModeKind, natural_modes
 from sim.structure.blade_fe_sampling import blade_beam
 from sim.workflows.sweep import floquet_sweep, parse_inflow_range

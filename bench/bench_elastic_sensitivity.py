@@ -45,7 +45,7 @@ from sim.system.elastic_blade_model import (
 )
 from sim.system.models import build_model
 from sim.parameters import SystemParameters
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.structure.rotating_beam import ModeKind, natural_modes
 from sim.workflows.sweep import SweepResult, floquet_sweep, parse_inflow_range
 

@@ -21,7 +21,7 @@ import numpy as np
 from sim.caveats import Caveat, CaveatKind
 from sim.errors import TrimError
 from sim.parameters import COLLECTIVE_REFERENCE_RADIUS_FRACTION, InducedInflow
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 
 NEWTON_TOLERANCE = 1e-10  # on the increment of the scaled unknowns
 MAX_NEWTON_ITERATIONS = 40

@@ -108,11 +108,8 @@ from sim.aerodynamics.section_kinematics import theory_name
 from sim.system.hubs import Hub, build_hub
 from sim.system.model_evaluation import ModelEvaluation
 from sim.parameters import HubType, SystemParameters
-from sim.system.rigid_blade_model import (
-    OperatingPoint,
-    RotorLoads,
-    SceneGeometry,
-)
+from sim.system.operating_point import OperatingPoint
+from sim.system.scene import SceneGeometry, system_scene
 from sim.structure.rotating_beam import (
     ModeKind,
     pitch_bearing_radius,
@@ -128,6 +125,7 @@ from sim.system.elastic_blades import (
     positions,
 )
 from sim.system.system_residual import (
+    RotorLoads,
     SystemResidualData,
     SystemResidualStructure,
     blade_kinematics,
@@ -143,8 +141,6 @@ from sim.system.system_parts import (
     mach_limit_caveat,
     section_aerodynamics,
     wing_and_hub_linear_structure,
-    wing_line,
-    wing_planform,
     wing_parts,
 )
 from sim.structure.wing_finite_elements import WingElementTerms
@@ -645,11 +641,7 @@ class ElasticBladeModel:
         radius = np.unique(np.concatenate([[0.0], self._shared.node_radius]))
         sampled = sample_fields(self._basis.beam, radius)
         blades = self._positions(kin, radius, sampled["lag"] @ self._basis.shapes, sampled["flap"] @ self._basis.shapes)[0]
-        hub = kin.motion.hub[0]
-        wing = wing_line(self.parameters, q, self._shared.layout_indices, wing_points)
-        leading, trailing = wing_planform(self.parameters, q, self._shared.layout_indices, wing_points)
-        return SceneGeometry(wing, leading, trailing, np.stack([q[:, 0:3], hub], axis=1), hub, kin.frames.hub_rotation[0],
-                             blades)
+        return system_scene(self.parameters, self._shared.layout_indices, q, kin.system, blades, wing_points)
 
     def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
         """Elastic tip deflections per blade in the blade frame: flap w and lag v [m], elastic torsion phi [rad]

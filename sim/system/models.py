@@ -27,7 +27,10 @@ from sim.system.hubs import Hub
 from sim.system.model_evaluation import ModelEvaluation
 from sim.errors import WhirlflutterError
 from sim.parameters import SystemParameters
-from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel, RotorLoads, SceneGeometry
+from sim.system.operating_point import OperatingPoint
+from sim.system.rigid_blade_model import RigidBladeModel
+from sim.system.scene import SceneGeometry
+from sim.system.system_residual import RotorLoads
 
 
 class ProprotorModel(Protocol):

@@ -44,11 +44,12 @@ from sim.system.system_parts import (
     mach_limit_caveat,
     section_aerodynamics,
     wing_and_hub_linear_structure,
-    wing_line,
-    wing_planform,
     wing_parts,
 )
+from sim.system.operating_point import OperatingPoint
+from sim.system.scene import SceneGeometry, system_scene
 from sim.system.system_residual import (
+    RotorLoads,
     SystemResidualData,
     SystemResidualStructure,
     blade_kinematics,
@@ -58,15 +59,6 @@ from sim.system.system_residual import (
     system_rotor_loads,
 )
 from sim.structure.wing_finite_elements import WingElementTerms
-
-
-@dataclass(frozen=True)
-class OperatingPoint:
-    """Flight condition and control: inflow ratio lambda = V/(Omega R), collective at 0.75 R [rad], induced velocity."""
-
-    inflow_ratio: float
-    collective: float
-    induced_velocity: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -340,49 +332,24 @@ class RigidBladeModel:
             signals.append((f"blade_{m + 1}/lag_angle", "rad", q[:, self.layout.index(f"lag_{m + 1}")]))
         return tuple(signals)
 
-    def scene(self, time, displacement, *, wing_points: int = 11) -> "SceneGeometry":
-        """Points of the deformed geometry (inertial frame, origin at the undeformed wing tip) at each sample."""
+    def scene(self, time, displacement, *, wing_points: int = 11) -> SceneGeometry:
+        """Points of the deformed geometry (inertial frame, origin at the undeformed wing tip) at each sample; the
+        blades as lines from their hinges to the tip."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
         t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
         zeros = np.zeros_like(q)
         kin = self._kinematics(t, q, zeros, zeros)
-        wing = wing_line(self.parameters, q, self._shared.layout_indices, wing_points)
-        leading, trailing = wing_planform(self.parameters, q, self._shared.layout_indices, wing_points)
-        hub = kin.hub[0]
-        pylon = np.stack([q[:, 0:3], hub], axis=1)
-        radius = self.parameters.rotor.radius - self.parameters.rigid_blade.hinge_offset
-        span = np.array([0.0, radius])
+        span = np.array([0.0, self.parameters.rotor.radius - self.parameters.rigid_blade.hinge_offset])
         blades = kin.hinge[0][:, :, None, :] + span[None, None, :, None] * kin.axis[0][:, :, None, :]
-        return SceneGeometry(wing, leading, trailing, pylon, hub, kin.hub_rotation[0], blades)
+        return system_scene(self.parameters, self._shared.layout_indices, q, kin.system, blades, wing_points)
 
     # ---------------------------------------------------------------------------------------- rotor loads
-    def rotor_loads(self, time, displacement, velocity, acceleration) -> "RotorLoads":
+    def rotor_loads(self, time, displacement, velocity, acceleration) -> RotorLoads:
         """Rotor thrust [N] (along the shaft, forward positive) and aerodynamic torque [N m] (in the direction of
         rotation: positive drives the rotor) at one state (``system_rotor_loads``, compiled)."""
         thrust, torque = self.evaluation.evaluate(system_rotor_loads, float(time),
                                                   np.asarray(displacement, dtype=float), velocity, acceleration)
         return RotorLoads(thrust=float(thrust), torque=float(torque))
-
-
-@dataclass(frozen=True, eq=False)
-class SceneGeometry:
-    """Deformed geometry per sample [m]: wing elastic axis (T, k, 3) root to tip, the wing's leading and trailing
-    edges at the same stations (T, k, 3), pylon line (T, 2, 3) tip to hub, hub (T, 3), rotating hub frame (T, 3, 3)
-    (columns: hub axes in inertial components, the third along the shaft), blades (T, N_b, k_b, 3)."""
-
-    wing_line: np.ndarray
-    wing_leading_edge: np.ndarray
-    wing_trailing_edge: np.ndarray
-    pylon_line: np.ndarray
-    hub: np.ndarray
-    hub_frame: np.ndarray
-    blade_lines: np.ndarray
-
-
-@dataclass(frozen=True)
-class RotorLoads:
-    thrust: float
-    torque: float
 
 
 @dataclass(frozen=True, eq=False)

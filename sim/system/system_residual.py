@@ -250,6 +250,15 @@ def aerodynamic_forces(structure: SystemResidualStructure, data: SystemResidualD
     return generalized, force.sum(axis=(1, 2))
 
 
+@dataclass(frozen=True)
+class RotorLoads:
+    """Rotor thrust along the shaft [N] (forward positive) and aerodynamic torque [N m] in the direction of
+    rotation (positive drives the rotor)."""
+
+    thrust: float
+    torque: float
+
+
 def system_rotor_loads(structure: SystemResidualStructure, data: SystemResidualData, t, q, qd, qdd):
     """(B, 2): the rotor thrust along the shaft [N] and the aerodynamic torque on the rotor azimuth [N m] (positive
     drives the rotor)."""

@@ -28,7 +28,7 @@ from sim.solvers.compiled_generalized_alpha import CompiledGeneralizedAlpha, Com
 from sim.solvers.generalized_alpha import GeneralizedAlpha
 from sim.solvers.linearization import model_scales
 from sim.system.dofs import DofKind
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.workflows.simulation_blocks import DEFAULT_BLOCK_SAMPLES, BlockStream, SimulationBlock
 from sim.solvers.time_integration import StopReason, TimeHistory, WorkCounters, march
 from sim.solvers.trim import TrimResult, trim_windmill

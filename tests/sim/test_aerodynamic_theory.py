@@ -18,7 +18,8 @@ from sim.aerodynamics.quasi_steady import QuasiSteadyStrip, QuasiSteadyThinAerof
 from sim.aerodynamics.section_kinematics import SectionKinematics, SectionLoads
 from sim.config import load_config
 from sim.system.elastic_blade_model import ElasticBladeModel
-from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel
+from sim.system.operating_point import OperatingPoint
+from sim.system.rigid_blade_model import RigidBladeModel
 
 MODELS = {"rigid": (RigidBladeModel, QuasiSteadyStrip), "elastic": (ElasticBladeModel, QuasiSteadyThinAerofoil)}
 

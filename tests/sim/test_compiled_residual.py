@@ -21,7 +21,7 @@ from sim.config import load_config
 from sim.system.finite_differences import difference_jacobians
 from sim.system.models import build_model
 from sim.parameters import HubType
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.system.system_residual import system_residual
 
 REFERENCE = Path(__file__).parent / "data" / "residual_reference_fd7ed67.npz"

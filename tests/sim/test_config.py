@@ -13,7 +13,7 @@ from sim.config import load_config
 from sim.structure.blade_fe_sampling import blade_beam
 from sim.system.elastic_blade_model import ElasticBladeModel
 from sim.errors import ConfigError
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.structure.rotating_beam import RootBoundary, assemble_rotating_beam, xv15_blade_mesh, xv15_section_properties
 from sim.units import FOOT, POUND_FORCE
 

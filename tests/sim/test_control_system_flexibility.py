@@ -23,7 +23,7 @@ from sim.system.elastic_blade_model import ElasticBladeModel
 from sim.errors import BeamModelError, ConfigError
 from sim.solvers.linearization import jacobians
 from sim.parameters import TorsionRestraint
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.structure.rotating_beam import (
     ModeKind,
     NodalField,

@@ -13,7 +13,7 @@ from sim.system.elastic_blade_model import ElasticBladeModel
 from sim.solvers.linearization import jacobians
 from sim.system.models import MODEL_NAMES, build_model
 from sim.parameters import TorsionRestraint
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.structure.rotating_beam import natural_modes
 from sim.solvers.stability import analyze_stability
 from sim.solvers.trim import trim_windmill

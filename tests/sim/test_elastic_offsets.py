@@ -16,7 +16,7 @@ from sim.structure.blade_fe_sampling import blade_beam
 from sim.system.elastic_blade_model import ElasticBladeModel
 from sim.solvers.linearization import jacobians
 from sim.parameters import TorsionRestraint
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.structure.rotating_beam import ModeKind
 
 MASS_CENTRE_OFFSET = 0.04  # [m] forward of the elastic axis: 0.075 chord of the 21 in blade (I_c >= m e_g^2 holds)

@@ -8,7 +8,8 @@ from scipy.linalg import eig
 
 from sim.config import load_config
 from sim.solvers.linearization import jacobians
-from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel
+from sim.system.operating_point import OperatingPoint
+from sim.system.rigid_blade_model import RigidBladeModel
 
 
 def _model(overrides=None, vacuum=False, inflow=0.7, collective=0.6):

@@ -38,7 +38,7 @@ from scipy.optimize import brentq
 
 from sim.config import load_config
 from sim.system.models import build_model
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 from sim.system.system_parts import AERODYNAMIC_STATIONS
 from sim.solvers.trim import trim_windmill
 

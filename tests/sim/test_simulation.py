@@ -10,7 +10,8 @@ from sim.config import load_config
 from sim.solvers.generalized_alpha import GeneralizedAlpha
 from sim.solvers.linearization import LinearizedSystem
 from sim.system.models import build_model
-from sim.system.rigid_blade_model import OperatingPoint, RigidBladeModel
+from sim.system.operating_point import OperatingPoint
+from sim.system.rigid_blade_model import RigidBladeModel
 from sim.workflows.simulation import InflowRamp, ModePerturbation, SimulationSettings, TipImpulse, simulate
 from sim.solvers.time_integration import StopReason, march
 

@@ -21,7 +21,7 @@ import pytest
 from sim.config import load_config
 from sim.parameters import HubType
 from sim.system.models import build_model
-from sim.system.rigid_blade_model import OperatingPoint
+from sim.system.operating_point import OperatingPoint
 
 REFERENCE = Path(__file__).parent / "data" / "system_reference_f6256fd.npz"
 OPERATING_POINT = OperatingPoint(1.05, 0.6, 0.35)

@@ -25,7 +25,8 @@ from scipy.optimize import brentq
 from sim.config import load_config
 from sim.solvers.linearization import linearize
 from sim.system.models import build_model
-from sim.system.rigid_blade_model import OperatingPoint, RigidBladeProperties
+from sim.system.operating_point import OperatingPoint
+from sim.system.rigid_blade_model import RigidBladeProperties
 from sim.solvers.stability import analyze_stability
 from sim.workflows.sweep import floquet_sweep
 from sim.structure.wing import AXIAL_FROM_TIP, BEAM_FROM_TIP, CHORD_FROM_TIP, TORSION_FROM_TIP, CondensedWing
