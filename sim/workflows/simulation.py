@@ -25,6 +25,7 @@ from sim.config import load_config, load_config_text
 from sim.errors import SimulationError
 from sim.solvers.explicit_runge_kutta import ClassicalRungeKutta4
 from sim.solvers.compiled_generalized_alpha import CompiledGeneralizedAlpha, CompiledProblem
+from sim.solvers.compiled_runge_kutta import CompiledForcedResidual, CompiledRungeKutta4
 from sim.solvers.generalized_alpha import GeneralizedAlpha
 from sim.solvers.linearization import model_scales
 from sim.system.dofs import DofKind
@@ -128,9 +129,10 @@ class SimulationSettings:
     [rad]) that stop the run, and ``record_every`` step.
 
     ``reuse_jacobians``: keep the implicit step's Jacobians per azimuth step where the equations are periodic (a
-    constant schedule). ``compiled_march``: march those generalised-alpha runs in compiled chunks
-    (``sim.solvers.compiled_generalized_alpha``: the same scheme and tests, no line search); a run with a ramp or
-    what-if changes is marched by the Python stepper, and says so in an event."""
+    constant schedule). ``compiled_march``: march runs of a constant schedule in compiled chunks
+    (``sim.solvers.compiled_generalized_alpha``: the same scheme and tests, no line search, with ``reuse_jacobians``;
+    ``sim.solvers.compiled_runge_kutta``: the same RK4); a run with a ramp or what-if changes is marched by the Python
+    stepper, and says so in an event."""
 
     revolutions: float
     steps_per_revolution: int
@@ -189,7 +191,8 @@ class SimulationResult:
     config_toml: str
     settings: SimulationSettings
     compiled_march: bool
-    """Marched in compiled chunks (``sim.solvers.compiled_generalized_alpha``); False: by a Python stepper."""
+    """Marched in compiled chunks (``sim.solvers.compiled_generalized_alpha``, ``compiled_runge_kutta``); False: by a
+    Python stepper."""
 
     @property
     def perturbation(self) -> np.ndarray:
@@ -415,7 +418,8 @@ def simulate(
                                       change.description or f"parameters changed: {change.overrides}"))
     # the cache may only feed an iteration matrix (implicit scheme): an explicit scheme takes M^-1 F from the
     # Jacobians directly, and a reused M would change its solution
-    periodic = (not isinstance(perturbation, InflowRamp) and not changed_models and settings.reuse_jacobians
+    constant_schedule = not isinstance(perturbation, InflowRamp) and not changed_models
+    periodic = (constant_schedule and settings.reuse_jacobians
                 and settings.integrator is Integrator.GENERALIZED_ALPHA)
     system = _ScheduledSystem(trim.model, schedule, forcing, forcing_dof, changed_models,
                               periodic_steps=settings.steps_per_revolution if periodic else None, step=step)
@@ -437,11 +441,17 @@ def simulate(
         return None
 
     tangent_reuse = None
+    # compiled: a constant schedule (the residual's data fixed); generalised-alpha also keeps its matrices per azimuth
+    compiled = settings.compiled_march and (periodic or (constant_schedule
+                                                        and settings.integrator is Integrator.RUNGE_KUTTA_4))
     if settings.integrator is Integrator.RUNGE_KUTTA_4:
         solver = ClassicalRungeKutta4()
+        if compiled:
+            solver = CompiledRungeKutta4(solver, CompiledForcedResidual(
+                evaluation=system.model_at(0.0).evaluation, forcing_coordinate=forcing_dof, forcing=forcing))
     else:
         solver = GeneralizedAlpha(spectral_radius_at_infinity=settings.spectral_radius_at_infinity)
-        if settings.compiled_march and periodic:
+        if compiled:
             scale = reuse_scales(trim.model)
             problem = CompiledProblem(
                 evaluation=system.model_at(0.0).evaluation, forcing_coordinate=forcing_dof, forcing=forcing,
@@ -449,10 +459,10 @@ def simulate(
                 reuse_distance=_ScheduledSystem.JACOBIAN_REUSE_DISTANCE)
             tangent_reuse = problem.tangent_reuse
             solver = CompiledGeneralizedAlpha(solver, problem)
-        elif settings.compiled_march:
-            why = ("a varying schedule (inflow ramp or what-if change) has no periodic iteration matrices"
-                   if settings.reuse_jacobians else "reuse_jacobians is off")
-            events.append(SimulationEvent(0.0, EventType.INFO, f"marched by the Python stepper, not compiled: {why}"))
+    if settings.compiled_march and not compiled:
+        why = ("a varying schedule (inflow ramp or what-if change) has no constant compiled data"
+               if not constant_schedule else "reuse_jacobians is off")
+        events.append(SimulationEvent(0.0, EventType.INFO, f"marched by the Python stepper, not compiled: {why}"))
 
     def condition(time: float) -> tuple[float, float, float]:
         point = system.model_at(time).operating_point
@@ -508,7 +518,7 @@ def simulate(
         events=tuple(sorted(events, key=lambda e: e.time)),
         config_toml=config_toml,
         settings=settings,
-        compiled_march=tangent_reuse is not None,
+        compiled_march=compiled,
     )
 
 
