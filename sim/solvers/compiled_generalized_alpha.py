@@ -193,9 +193,10 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
 
 
 def _phase_capacity(periodic_steps: int) -> int:
-    """Room for the kept matrices of this many azimuth steps: the next power of two, at least 64, so that runs at 32
-    and 64 steps per revolution share one compiled program."""
-    return max(64, 1 << max(0, math.ceil(math.log2(periodic_steps))))
+    """Room for the kept matrices of this many azimuth steps: the next power of two, at least 128, so that runs at
+    32, 64 and 128 steps per revolution share one compiled program (the larger carry costs nothing measurable: rigid
+    baseline, 20 revolutions at 64 steps, 121-123 rev/s with room for 64 and for 128)."""
+    return max(128, 1 << max(0, math.ceil(math.log2(periodic_steps))))
 
 
 _CONSTANT_NAMES = ("alpha_m", "alpha_f", "beta", "gamma", "step", "displacement_coefficient", "velocity_coefficient",

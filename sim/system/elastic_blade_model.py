@@ -307,7 +307,7 @@ class ElasticBladeModel:
         self.linear_mass = mass  # wing structure and the section torsional inertia of the blade modes
         quadrature = _shared.quadrature
         self._structure = SystemResidualStructure(
-            _shared.layout_indices, self.blade_count, vacuum,
+            _shared.layout_indices, self.blade_count,
             ElasticBlades(tuple(tuple(int(i) for i in block) for block in _shared.mode_indices), self.dimension,
                           _shared.has_mass_centre_offset, quadrature.has_tension_centre_offset))
         integrals = basis.foreshortening_integrals
@@ -356,7 +356,7 @@ class ElasticBladeModel:
             point_foreshortening=basis.foreshortening,
         )
         self._residual_data = system_residual_data(parameters, operating_point, _shared.flap_map,
-                                                   _shared.aerodynamics, linear, self._blade_data)
+                                                   _shared.aerodynamics, linear, self._blade_data, vacuum=vacuum)
 
     # ------------------------------------------------------------------------------------------------ contract
     @property

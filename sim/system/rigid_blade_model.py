@@ -161,7 +161,7 @@ class RigidBladeModel:
         self.linear_damping = damping
         self.linear_mass = linear.mass  # the wing structure
         self.linear_load = linear.load
-        self._structure = SystemResidualStructure(_shared.layout_indices, self.blade_count, vacuum,
+        self._structure = SystemResidualStructure(_shared.layout_indices, self.blade_count,
                                                   RigidBlades(tuple(int(i) for i in _shared.lag_indices)))
         self._residual_data = system_residual_data(
             parameters, operating_point, _shared.hub_flap_map, _shared.aerodynamics,
@@ -176,7 +176,7 @@ class RigidBladeModel:
                 station_twist=props.station_twist,
                 own_flap_map=_shared.own_flap_map,
                 own_pitch_flap_map=_shared.own_pitch_flap_map,
-            ))
+            ), vacuum=vacuum)
 
     @property
     def wing_structure(self) -> tuple[np.ndarray, np.ndarray]:

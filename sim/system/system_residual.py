@@ -126,11 +126,12 @@ class BladeComponent(Protocol):
 @dataclass(frozen=True)
 class SystemResidualStructure:
     """What the system residual is specialised on (hashable: one compiled program per structure and batch size):
-    the layout's wing-tip and azimuth indices, the blade count, whether airloads act, the blade component."""
+    the layout's wing-tip and azimuth indices, the blade count, the blade component. Whether airloads act is data
+    (``SystemResidualData.airload_factor``), so that a system in vacuo shares the compiled code of the same system in
+    the air."""
 
     layout_indices: LayoutIndices
     blade_count: int
-    vacuum: bool
     blades: BladeComponent
 
     @property
@@ -156,6 +157,7 @@ class SystemResidualData(NamedTuple):
     induced_velocity: float
     collective: float
     aerodynamics: AerodynamicTheory
+    airload_factor: float  # 1 in the air, 0 in vacuo (the blade airloads times this; no airloads at all in vacuo)
     linear_stiffness: np.ndarray
     linear_damping: np.ndarray
     linear_mass: np.ndarray
@@ -164,9 +166,10 @@ class SystemResidualData(NamedTuple):
 
 
 def system_residual_data(parameters, operating_point, flap_map: np.ndarray, aerodynamics: AerodynamicTheory,
-                         linear: LinearStructure, blades) -> SystemResidualData:
+                         linear: LinearStructure, blades, *, vacuum: bool) -> SystemResidualData:
     """The system's numbers from ``parameters`` (``sim.parameters.SystemParameters``) at ``operating_point``, the
-    hub's root flap map G, the section theory, the linear structure and the blade component's data."""
+    hub's root flap map G, the section theory, the linear structure (without wing airloads in vacuo) and the blade
+    component's data; ``vacuum``: no blade airloads."""
     rotor, pylon = parameters.rotor, parameters.pylon
     hub_polar = rotor.hub_polar_inertia
     return SystemResidualData(
@@ -183,6 +186,7 @@ def system_residual_data(parameters, operating_point, flap_map: np.ndarray, aero
         induced_velocity=operating_point.induced_velocity,
         collective=operating_point.collective,
         aerodynamics=aerodynamics,
+        airload_factor=0.0 if vacuum else 1.0,
         linear_stiffness=linear.stiffness,
         linear_damping=linear.damping,
         linear_mass=linear.mass,
@@ -216,8 +220,8 @@ def system_residual(structure: SystemResidualStructure, data: SystemResidualData
     result = component.inertial_forces(data.blades, blades) + pylon_and_hub_inertial_forces(
         system.motion, system.frames, structure.layout_indices.rotor_azimuth, data.pylon_mass, data.pylon_inertia,
         data.hub_inertia)
-    if not structure.vacuum:
-        result = result - aerodynamic_forces(structure, data, blades)[0]
+    # in vacuo the factor is 0 and the (finite) airloads vanish exactly: R is that of a residual without them
+    result = result - data.airload_factor * aerodynamic_forces(structure, data, blades)[0]
     result = (result + q @ data.linear_stiffness.T + qd @ data.linear_damping.T + qdd @ data.linear_mass.T
               - data.linear_load)
     return result + component.strain_forces(data.blades, blades)
