@@ -27,13 +27,13 @@ from __future__ import annotations
 
 import functools
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
 from sim.errors import SimulationError
+from sim.solvers.compiled_chunks import ChunkBuffer, validated_chunk_steps
 from sim.solvers.generalized_alpha import GeneralizedAlpha, GeneralizedAlphaStepper
 from sim.solvers.time_integration import SecondOrderSystem, StepFailure, StopReason, WorkTally
 
@@ -79,8 +79,7 @@ class CompiledGeneralizedAlpha:
     chunk_steps: int = 32
 
     def __post_init__(self) -> None:
-        if int(self.chunk_steps) != self.chunk_steps or self.chunk_steps < 1:
-            raise SimulationError(f"chunk_steps is {self.chunk_steps!r}: give an integer >= 1")
+        validated_chunk_steps(self.chunk_steps)
         if int(self.problem.periodic_steps) != self.problem.periodic_steps or self.problem.periodic_steps < 1:
             raise SimulationError(f"periodic_steps is {self.problem.periodic_steps!r}: give the steps of one "
                                   "revolution, an integer >= 1")
@@ -131,7 +130,7 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
         # the kept iteration matrices: S⁻¹, |S| and the state each was evaluated at, per azimuth step
         self._kept = (np.zeros((periods, n, n)), np.zeros((periods, n, n)), np.zeros((periods, n)),
                       np.zeros((periods, n)), np.zeros(periods, dtype=bool))
-        self._buffer: deque = deque()
+        self._buffer = ChunkBuffer(self._march_chunk)
 
     def _start_matrix(self, time, displacement, velocity, acceleration) -> None:
         """None: the compiled march evaluates its matrices itself, per azimuth step (a singular one makes the first
@@ -139,12 +138,7 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
         return None
 
     def advance(self) -> None:
-        if not self._buffer:
-            self._march_chunk()
-        entry = self._buffer.popleft()
-        if isinstance(entry, StepFailure):
-            self._buffer.appendleft(entry)
-            raise entry
+        entry = self._buffer.next()
         state, counts = entry
         tally = self._tally
         iterations, evaluations, tangents = counts

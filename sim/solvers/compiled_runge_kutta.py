@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import functools
 import math
-from collections import deque
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from sim.errors import SimulationError
+from sim.solvers.compiled_chunks import ChunkBuffer, validated_chunk_steps
 from sim.solvers.explicit_runge_kutta import ClassicalRungeKutta4, RungeKutta4Stepper
 from sim.solvers.time_integration import SecondOrderSystem, StepFailure, StopReason, WorkTally
 
@@ -48,8 +48,7 @@ class CompiledRungeKutta4:
     chunk_steps: int = 32
 
     def __post_init__(self) -> None:
-        if int(self.chunk_steps) != self.chunk_steps or self.chunk_steps < 1:
-            raise SimulationError(f"chunk_steps is {self.chunk_steps!r}: give an integer >= 1")
+        validated_chunk_steps(self.chunk_steps)
         if self.scheme.mass_matrix_is_constant:
             raise SimulationError("the compiled RK4 march evaluates the mass matrix at every stage; march a constant "
                                   "mass matrix with ClassicalRungeKutta4(mass_matrix_is_constant=True) itself")
@@ -81,15 +80,10 @@ class CompiledRungeKutta4Stepper(RungeKutta4Stepper):
         self._forcing_direction = np.zeros(n)
         if problem.forcing_coordinate is not None:
             self._forcing_direction[problem.forcing_coordinate] = 1.0
-        self._buffer: deque = deque()
+        self._buffer = ChunkBuffer(self._march_chunk)
 
     def advance(self) -> None:
-        if not self._buffer:
-            self._march_chunk()
-        entry = self._buffer.popleft()
-        if isinstance(entry, StepFailure):
-            self._buffer.appendleft(entry)
-            raise entry
+        entry = self._buffer.next()
         tally = self._tally
         tally.residual_calls += 4
         tally.residual_evaluations += 4

@@ -26,6 +26,7 @@ from sim.workflows.simulation import (
     reuse_scales,
     simulate,
 )
+from tests.sim.march_comparison import difference_over_response
 
 STEPS_PER_REVOLUTION = 32
 # the Newton tests stop at 1e-8 of |q| per step (NewtonOptions); the two Newton paths then differ by ~1e-9 of the
@@ -36,13 +37,6 @@ NEWTON_AGREEMENT = 1e-6
 @pytest.fixture(scope="module")
 def rigid():
     return build_model(load_config().parameters, "rigid")
-
-
-def _difference_over_response(first, second, reference):
-    """max |first - second| over max |second - q_0| per coordinate, the largest over the coordinates that move."""
-    response = np.max(np.abs(second - reference), axis=0)
-    moving = response > 1e-9 * np.max(response)
-    return float(np.max(np.max(np.abs(first - second), axis=0)[moving] / response[moving]))
 
 
 def _both_marches(model, perturbation, revolutions=4.0):
@@ -59,7 +53,7 @@ def test_the_compiled_march_follows_the_python_stepper_to_the_newton_tolerance(r
     assert compiled.stop_reason is stepper.stop_reason is StopReason.COMPLETED
     assert np.array_equal(compiled.time, stepper.time)
     for name in ("displacement", "velocity", "acceleration"):
-        assert _difference_over_response(getattr(compiled, name), getattr(stepper, name),
+        assert difference_over_response(getattr(compiled, name), getattr(stepper, name),
                                          getattr(stepper, name)[0]) < NEWTON_AGREEMENT, name
     # the kept matrices serve most steps after the first revolution, with fewer Newton iterations than the stepper
     assert compiled.jacobian_reuse.reused > 2 * compiled.jacobian_reuse.computed
@@ -71,7 +65,7 @@ def test_the_elastic_model_marched_compiled_follows_the_python_stepper(rigid):
     compiled, stepper = _both_marches(elastic, TipImpulse("alpha_h", 300.0, 0.01), revolutions=2.0)
     assert "compiled" in compiled.solver
     for name in ("displacement", "velocity"):
-        assert _difference_over_response(getattr(compiled, name), getattr(stepper, name),
+        assert difference_over_response(getattr(compiled, name), getattr(stepper, name),
                                          getattr(stepper, name)[0]) < NEWTON_AGREEMENT, name
 
 
@@ -101,8 +95,8 @@ def test_a_loose_newton_tolerance_in_the_compiled_march_shows_in_the_comparison(
     stepper = march(trim.model, initial_time=0.0, initial_displacement=start,
                     initial_velocity=np.zeros(rigid.dimension), step=step, step_count=3 * STEPS_PER_REVOLUTION,
                     solver=GeneralizedAlpha(0.9))
-    assert _difference_over_response(tight.displacement, stepper.displacement, start) < NEWTON_AGREEMENT
-    assert _difference_over_response(loose.displacement, stepper.displacement, start) > NEWTON_AGREEMENT
+    assert difference_over_response(tight.displacement, stepper.displacement, start) < NEWTON_AGREEMENT
+    assert difference_over_response(loose.displacement, stepper.displacement, start) > NEWTON_AGREEMENT
 
 
 def test_the_compiled_march_gives_the_same_numbers_twice(rigid):

@@ -18,6 +18,7 @@ from sim.solvers.time_integration import StopReason, march
 from sim.solvers.trim import trim_windmill
 from sim.system.models import build_model
 from sim.workflows.simulation import Integrator, SimulationSettings, TipImpulse, simulate
+from tests.sim.march_comparison import difference_over_response
 
 STEPS_PER_REVOLUTION = 64
 # rounding (1e-16) amplified over a few hundred steps of a lightly damped system: measured 1e-15 .. 3e-15 of the
@@ -29,12 +30,6 @@ ROUNDING_AGREEMENT = 1e-11
 @pytest.fixture(scope="module")
 def rigid():
     return build_model(load_config().parameters, "rigid")
-
-
-def _difference_over_response(first, second, reference):
-    response = np.max(np.abs(second - reference), axis=0)
-    moving = response > 1e-9 * np.max(response)
-    return float(np.max(np.max(np.abs(first - second), axis=0)[moving] / response[moving]))
 
 
 def _both(model, perturbation, revolutions):
@@ -55,7 +50,7 @@ def test_the_compiled_rk4_follows_the_python_rk4_to_rounding(name, revolutions):
     assert compiled.stop_reason is python.stop_reason is StopReason.COMPLETED
     assert np.array_equal(compiled.time, python.time)
     for field in ("displacement", "velocity", "acceleration"):
-        assert _difference_over_response(getattr(compiled, field), getattr(python, field),
+        assert difference_over_response(getattr(compiled, field), getattr(python, field),
                                          getattr(python, field)[0]) < ROUNDING_AGREEMENT, field
     assert compiled.counters.mass_matrix_evaluations == python.counters.mass_matrix_evaluations
 
