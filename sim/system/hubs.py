@@ -17,7 +17,9 @@ flap moment. The hub carries the springs and dampers on its coordinates.
   model: hinge springs of the rigid blades, the cantilevered elastic blade).
 
 A gimballed hub (two non-rotating tilt coordinates, beta_G(m) = beta_1c cos psi_m + beta_1s sin psi_m to first order)
-would make G depend on the azimuth: it is not built.
+would make G depend on the azimuth: it is not built. The system residual (``sim.system.system_residual``) takes G
+constant; a gimbal would give it the root-flap partial per state and blade, dbeta_G(m)/dq (with the azimuth column
+G'(psi_m) q), where it now reads G.
 """
 
 from __future__ import annotations
