@@ -209,12 +209,12 @@ def _chunk_program(residual, structure, layout, reverse_mode: bool, dimension: i
     import jax
     import jax.numpy as jnp
 
-    from sim.system.compiled_residual import _exported, _unpacked, residual_name
+    from sim.system.compiled_residual import residual_name, traced_function, unpacked_data
 
     differentiate = jax.jacrev if reverse_mode else jax.jacfwd
 
     def chunk(vector, constants, scales, forcing_direction, carry, times, forces, phases):
-        data = _unpacked(layout, vector)
+        data = unpacked_data(layout, vector)
         (alpha_m, alpha_f, beta, gamma, step, coefficient_q, coefficient_v, new_acceleration_weight,
          relative_tolerance, absolute_tolerance, max_iterations, refresh_contraction, reuse_distance) = (
             constants[k] for k in range(len(_CONSTANT_NAMES)))
@@ -314,7 +314,7 @@ def _chunk_program(residual, structure, layout, reverse_mode: bool, dimension: i
                  jax.ShapeDtypeStruct((chunk_steps,), jnp.int64))
     identity = ("generalized-alpha chunk", residual.__module__, residual.__qualname__, repr(structure),
                 str(layout[0]), layout[1], bool(reverse_mode), n, periods, chunk_steps)
-    exported, _ = _exported(chunk, identity, arguments,
-                            f"the time march of the {residual_name(residual, structure)} ({n} coordinates)")
+    exported, _ = traced_function(chunk, identity, arguments,
+                                  f"the time march of the {residual_name(residual, structure)} ({n} coordinates)")
     function = chunk if exported is None else exported.call
     return jax.jit(function).lower(*arguments).compile()

@@ -6,8 +6,9 @@ Scheme: exactly that of :mod:`sim.solvers.explicit_runge_kutta` (Kutta 1901), on
 q̈ = −M(t, q)⁻¹ F(t, q, q̇) of R(t, q, q̇, q̈) − f(t) e_k = 0 with F = R(t, q, q̇, 0) − f(t) e_k; the start (the
 consistent q̈₀, the linearity check) is that module's stepper's. One difference, in the cost only: M = ∂R/∂q̈ comes
 from one forward-mode derivative of the compiled residual in q̈ alone (n tangents; for the elastic model faster than
-its n cotangents, measured 3.2 against 2.1 rev/s), where the Python stepper asks the model for all three Jacobians. A stage whose mass matrix is singular or whose state is not finite ends the
-march with the Python stepper's message.
+its n cotangents, measured 3.2 against 2.1 rev/s), where the Python stepper asks the model for all three Jacobians.
+A stage whose mass matrix is singular or whose state is not finite ends the march with the Python stepper's
+message.
 
 The residual marched is the model's compiled pure function (``sim.system.model_evaluation``) with a generalised
 force f on one coordinate k, its values at the stage times given by the caller.
@@ -134,10 +135,10 @@ def _chunk_program(residual, structure, layout, dimension: int, chunk_steps: int
     import jax.numpy as jnp
     import jax.scipy.linalg
 
-    from sim.system.compiled_residual import _exported, _unpacked, residual_name
+    from sim.system.compiled_residual import residual_name, traced_function, unpacked_data
 
     def chunk(vector, constants, forcing_direction, carry, midpoints, ends, forces):
-        data = _unpacked(layout, vector)
+        data = unpacked_data(layout, vector)
         step = constants[0]
         half = 0.5 * step
         zero = jnp.zeros(dimension)
@@ -181,7 +182,7 @@ def _chunk_program(residual, structure, layout, dimension: int, chunk_steps: int
                  jax.ShapeDtypeStruct((chunk_steps, 2), jnp.float64))
     identity = ("runge-kutta-4 chunk", residual.__module__, residual.__qualname__, repr(structure), str(layout[0]),
                 layout[1], n, chunk_steps)
-    exported, _ = _exported(chunk, identity, arguments,
-                            f"the RK4 time march of the {residual_name(residual, structure)} ({n} coordinates)")
+    exported, _ = traced_function(chunk, identity, arguments,
+                                  f"the RK4 time march of the {residual_name(residual, structure)} ({n} coordinates)")
     function = chunk if exported is None else exported.call
     return jax.jit(function).lower(*arguments).compile()

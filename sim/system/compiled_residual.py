@@ -119,7 +119,7 @@ def _class_fingerprint(kind: type) -> tuple:
     return tuple(names), digest.hexdigest()
 
 
-def _unpacked(layout, vector):
+def unpacked_data(layout, vector):
     """The pytree of ``PackedData`` from its vector (static slices: free in compiled code)."""
     treedef, shapes = layout
     leaves, start = [], 0
@@ -160,7 +160,7 @@ class CompiledResidual:
             layout, residual = packed.layout, self._residual
 
             def evaluate(vector, t, q, qd, qdd):
-                return residual(_unpacked(layout, vector), t, q, qd, qdd)
+                return residual(unpacked_data(layout, vector), t, q, qd, qdd)
 
             def single(vector, t, q, qd, qdd):
                 return evaluate(vector, t[None], q[None], qd[None], qdd[None])[0]
@@ -171,10 +171,9 @@ class CompiledResidual:
             identity = self._identity + (kind, str(layout[0]), layout[1], packed.classes,
                                          tuple(a.shape for a in arguments))
             if all(digest is not None for _, digest in packed.classes):
-                exported, traced = _exported(function, identity, (packed.vector,) + tuple(arguments),
-                                             ("the " if kind == "residual" else "the Jacobians of the ")
-                                             + f"{self._name} for batches of "
-                                             f"{len(arguments[0])}")
+                exported, traced = traced_function(function, identity, (packed.vector,) + tuple(arguments),
+                                                   ("the " if kind == "residual" else "the Jacobians of the ")
+                                                   + f"{self._name} for batches of {len(arguments[0])}")
             else:
                 exported, traced = None, True
             self.traced += traced
@@ -221,7 +220,7 @@ class CompiledResidual:
         return np.asarray(stiffness)[:count], np.asarray(damping)[:count], np.asarray(mass)[:count]
 
 
-def _exported(function, identity: tuple, arguments, description: str):
+def traced_function(function, identity: tuple, arguments, description: str):
     """(exported, traced): the exported (traced and lowered) form of ``function`` at ``arguments``' shapes from the
     disk cache (``exported_directory``), traced and written there first if absent; None where JAX cannot serialize
     it (no ``flatbuffers``: then the caller traces the function itself). The file name is a hash of the function,

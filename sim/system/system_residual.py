@@ -72,8 +72,8 @@ class SystemKinematics(NamedTuple):
 @dataclass(frozen=True, eq=False)
 class BladeStations:
     """The blade component's aerodynamic stations, what the system's aerodynamics reads: the jets of the frame the
-    stations are resolved in (3, B, N_b, 3, 3), their inertial position, velocity and acceleration (B, N_b, S, 3), the chord
-    (towards the leading edge) and normal axes of each section in that frame's components (B, N_b, S, 3), the
+    stations are resolved in (3, B, N_b, 3, 3), their inertial position, velocity and acceleration (B, N_b, S, 3),
+    the chord (towards the leading edge) and normal axes of each section in that frame's components (B, N_b, S, 3), the
     section's inertial pitch rate, its pitch rate and acceleration relative to the blade frame, the aerodynamic
     centre ahead of the section's reference axis [m] (B, N_b, S), and the quadrature weights dr [m] (S,)."""
 
