@@ -605,13 +605,19 @@ class _PassageSymmetry:
 def _level(source: _SystemMatrixSource, workspace: _StepWorkspace, steps: int, block_count: int,
            symmetry: _PassageSymmetry | None) -> tuple[np.ndarray, np.ndarray]:
     """(monodromy, block propagators) of a ``steps``-step level, balanced; with a passage symmetry only the first
-    passage is integrated (at least one block per passage)."""
+    passage is integrated (at least one block per passage) and the blocks are those of the first passage
+    (``_whole_period_blocks`` gives the rest where they are used)."""
     if symmetry is None:
         blocks = _block_propagators(source, workspace, steps, block_count)
         return _ordered_product(blocks), blocks
     block_count = max(block_count, symmetry.passages)
     first = _block_propagators(source, workspace, steps, block_count, block_count // symmetry.passages)
-    return symmetry.monodromy(_ordered_product(first)), symmetry.blocks(first)
+    return symmetry.monodromy(_ordered_product(first)), first
+
+
+def _whole_period_blocks(blocks: np.ndarray, symmetry: _PassageSymmetry | None) -> np.ndarray:
+    """The block propagators of the whole period from those ``_level`` returned."""
+    return blocks if symmetry is None else symmetry.blocks(blocks)
 
 
 @dataclass(frozen=True)
@@ -647,7 +653,7 @@ def _integrate_levels(source: _SystemMatrixSource, workspace: _StepWorkspace, st
         matrix_error = _relative_matrix_difference(monodromy, coarse) / divisor
         if not aligned:
             _, finest = _level(source, workspace, samples * math.ceil(steps / samples), samples, symmetry)
-        return _Monodromy(monodromy * unbalance, finest, steps, error, matrix_error)
+        return _Monodromy(monodromy * unbalance, _whole_period_blocks(finest, symmetry), steps, error, matrix_error)
     previous_row: list[np.ndarray] = []
     level_steps = samples // 4
     while level_steps < maximum_steps and source.period * source.norm_bound / level_steps > _MAXIMUM_STEP_NORM:
@@ -658,7 +664,8 @@ def _integrate_levels(source: _SystemMatrixSource, workspace: _StepWorkspace, st
         row = [monodromy]
         if not np.all(np.isfinite(row[0])):
             if 2 * level_steps > maximum_steps:
-                return _Monodromy(row[0] * unbalance, blocks, level_steps, math.inf, math.inf)
+                return _Monodromy(row[0] * unbalance, _whole_period_blocks(blocks, symmetry), level_steps,
+                                  math.inf, math.inf)
             previous_row = []
             level_steps *= 2
             continue
@@ -668,9 +675,11 @@ def _integrate_levels(source: _SystemMatrixSource, workspace: _StepWorkspace, st
             error = _ERROR_ESTIMATE_SAFETY * _matched_multiplier_difference(row[-1], row[-2])
             matrix_error = _ERROR_ESTIMATE_SAFETY * _relative_matrix_difference(row[-1], row[-2])
             if error <= tolerance or matrix_error <= _ROUNDING_LEVEL or 2 * level_steps > maximum_steps:
-                return _Monodromy(row[-2] * unbalance, blocks, level_steps, error, matrix_error)
+                return _Monodromy(row[-2] * unbalance, _whole_period_blocks(blocks, symmetry), level_steps, error,
+                                  matrix_error)
         elif 2 * level_steps > maximum_steps:
-            return _Monodromy(row[0] * unbalance, blocks, level_steps, math.inf, math.inf)
+            return _Monodromy(row[0] * unbalance, _whole_period_blocks(blocks, symmetry), level_steps, math.inf,
+                              math.inf)
         previous_row = row
         level_steps *= 2
 

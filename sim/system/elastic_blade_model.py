@@ -140,8 +140,9 @@ from sim.system.system_parts import (
     aerodynamic_stations,
     mach_limit_caveat,
     section_aerodynamics,
-    wing_and_hub_linear_structure,
+    wing_and_hub_structure,
     wing_parts,
+    with_wing_airloads,
 )
 from sim.structure.wing_finite_elements import WingElementTerms
 
@@ -231,6 +232,7 @@ class _SharedData:
         self.wing = wing_parts(parameters, nb * self.blade_mass, nb * self.blade_second_moment + rotor.hub_polar_inertia)
         self.wing_elements = (None if wing_element_count is None else
                               WingElementTerms.build(parameters, self.wing.lumped_mass, n, wing_element_count))
+        self.structure = wing_and_hub_structure(n, self.wing, self.wing_elements, self.hub_springs)
         self.aerodynamics = section_aerodynamics(parameters, aerodynamic_theory)
         self._parameters = parameters
 
@@ -290,8 +292,8 @@ class ElasticBladeModel:
         self._basis = _basis if _basis is not None else _shared.basis_at(operating_point.collective)
         speed = parameters.flight_speed(operating_point.inflow_ratio)
         self.flight_speed = speed
-        linear = wing_and_hub_linear_structure(parameters, self.dimension, _shared.wing, _shared.wing_elements,
-                                               _shared.hub_springs, _shared.aerodynamics, speed, vacuum)
+        linear = with_wing_airloads(_shared.structure, parameters, _shared.wing, _shared.wing_elements,
+                                    _shared.aerodynamics, speed, vacuum)
         stiffness, damping, mass, load = linear
         basis = self._basis
         self._coupling_pitch = basis.coupling_pitch_at(operating_point.collective)

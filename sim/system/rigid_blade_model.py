@@ -42,9 +42,11 @@ from sim.system.system_parts import (
     WingParts,
     aerodynamic_stations,
     mach_limit_caveat,
+    LinearStructure,
     section_aerodynamics,
-    wing_and_hub_linear_structure,
+    wing_and_hub_structure,
     wing_parts,
+    with_wing_airloads,
 )
 from sim.system.operating_point import OperatingPoint
 from sim.system.scene import SceneGeometry, system_scene
@@ -150,10 +152,9 @@ class RigidBladeModel:
         self.lag_frequency_per_rev = float(nu_lag)
         lag_stiffness = (nu_lag**2 - centrifugal) * props.blade_second_moment * omega**2
         lag_damping = 2.0 * parameters.rigid_blade.lag_damping_ratio * nu_lag * omega * props.blade_second_moment
-        linear = wing_and_hub_linear_structure(parameters, self.dimension, _shared.wing, _shared.wing_elements,
-                                               _shared.hub_springs, _shared.aerodynamics, speed, vacuum)
-        stiffness = linear.stiffness + _shared.hinge_stiffness
-        damping = linear.damping + _shared.hinge_damping
+        linear = with_wing_airloads(_shared.structure, parameters, _shared.wing, _shared.wing_elements,
+                                    _shared.aerodynamics, speed, vacuum)
+        stiffness, damping = linear.stiffness, linear.damping
         for i in self.layout.indices(DofKind.BLADE_LAG):
             stiffness[i, i] += lag_stiffness
             damping[i, i] += lag_damping
@@ -358,9 +359,7 @@ class _SharedData:
 
     properties: RigidBladeProperties
     wing: WingParts
-    hub_springs: object  # sim.system.hubs.HubSprings
-    hinge_stiffness: np.ndarray  # (n, n): the blades' own flap (coning) hinge springs
-    hinge_damping: np.ndarray
+    structure: LinearStructure  # the wing, the hub's springs and the blades' own flap (coning) hinge springs
     hub_flap_map: np.ndarray  # (Nb, n): the hub's root flap beta_G = G q
     own_flap_map: np.ndarray  # (Nb, n): the blades' own flap coordinates
     own_pitch_flap_map: np.ndarray  # (Nb, n): k_beta times the flap of the blades' own hinges where coupled
@@ -404,12 +403,11 @@ class _SharedData:
         wing_elements = None
         if wing_element_count is not None:
             wing_elements = WingElementTerms.build(parameters, parts.lumped_mass, n, wing_element_count)
+        structure = wing_and_hub_structure(n, parts, wing_elements, hub.springs(layout, props.blade_second_moment))
         return cls(
             props,
             parts,
-            hub.springs(layout, props.blade_second_moment),
-            stiffness,
-            damping,
+            structure._replace(stiffness=structure.stiffness + stiffness, damping=structure.damping + damping),
             hub.root_flap_map(layout),
             own_flap,
             own_pitch_flap,

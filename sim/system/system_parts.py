@@ -143,27 +143,37 @@ class LinearStructure(NamedTuple):
     load: np.ndarray
 
 
-def wing_and_hub_linear_structure(parameters: SystemParameters, dimension: int, wing: WingParts,
-                                  wing_elements: WingElementTerms | None, hub_springs, aerodynamics,
-                                  flight_speed: float, vacuum: bool) -> LinearStructure:
-    """The system's own linear terms on ``dimension`` coordinates, to which a blade model adds its blades': the
-    condensed wing's structure, modal damping and strip aerodynamics at ``flight_speed`` (none in vacuo; the section
-    theory's compressibility factor), its finite-element corrections, and the hub's springs and dampers
-    (``sim.system.hubs.HubSprings``); no constant load."""
+def wing_and_hub_structure(dimension: int, wing: WingParts, wing_elements: WingElementTerms | None,
+                           hub_springs) -> LinearStructure:
+    """The system's own structural linear terms on ``dimension`` coordinates, to which a blade model adds its
+    blades': the condensed wing's structure and modal damping, its finite-element corrections, and the hub's springs
+    and dampers (``sim.system.hubs.HubSprings``); no constant load. Independent of the operating point."""
     n = dimension
-    aerodynamic_state = (0.0 if vacuum else flight_speed, parameters.air_density,
-                         float(aerodynamics.compressibility_factor(np.array(flight_speed))))
-    wing_aero_k, wing_aero_c = wing.wing.aerodynamic_matrices(*aerodynamic_state)
     stiffness, damping, mass = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-    stiffness[:6, :6] = wing.wing.stiffness + wing_aero_k
-    damping[:6, :6] = wing.damping + wing_aero_c
+    stiffness[:6, :6] = wing.wing.stiffness
+    damping[:6, :6] = wing.damping
     mass[:6, :6] = wing.wing.mass
     if wing_elements is not None:
         wing_elements.add_structure(mass, damping, stiffness)
-        wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
     stiffness += hub_springs.stiffness
     damping += hub_springs.damping
     return LinearStructure(stiffness, damping, mass, np.zeros(n))
+
+
+def with_wing_airloads(structure: LinearStructure, parameters: SystemParameters, wing: WingParts,
+                       wing_elements: WingElementTerms | None, aerodynamics, flight_speed: float,
+                       vacuum: bool) -> LinearStructure:
+    """``structure`` (copied) plus the wing's strip aerodynamics at ``flight_speed`` (none in vacuo; the section
+    theory's compressibility factor) and their finite-element corrections."""
+    aerodynamic_state = (0.0 if vacuum else flight_speed, parameters.air_density,
+                         float(aerodynamics.compressibility_factor(np.array(flight_speed))))
+    wing_aero_k, wing_aero_c = wing.wing.aerodynamic_matrices(*aerodynamic_state)
+    stiffness, damping = structure.stiffness.copy(), structure.damping.copy()
+    stiffness[:6, :6] += wing_aero_k
+    damping[:6, :6] += wing_aero_c
+    if wing_elements is not None:
+        wing_elements.add_aerodynamics(damping, stiffness, *aerodynamic_state)
+    return LinearStructure(stiffness, damping, structure.mass.copy(), structure.load.copy())
 
 
 @dataclass(frozen=True, eq=False)
