@@ -379,6 +379,11 @@ def _check_consistency(parameters: SystemParameters, origin: dict) -> None:
             f"{_blame(origin, ('rotor', 'blade_count'), ('rotor', 'hub'))}: a teetering hub (rotor.hub) needs "
             f"rotor.blade_count = 2, not {rotor.blade_count}; for more blades set rotor.hub = \"hingeless\""
         )
+    if rotor.hub.value == "gimballed" and rotor.blade_count < 3:
+        raise ConfigError(
+            f"{_blame(origin, ('rotor', 'blade_count'), ('rotor', 'hub'))}: a gimballed hub (rotor.hub) needs "
+            f"rotor.blade_count >= 3, not {rotor.blade_count}; for two blades set rotor.hub = \"teetering\""
+        )
     rigid = parameters.rigid_blade
     table_keys = (("rigid_blade", "lag_table_collective_deg"), ("rigid_blade", "lag_table_frequency_per_rev"))
     if len(rigid.lag_table_collective_deg) != len(rigid.lag_table_frequency_per_rev):

@@ -45,10 +45,13 @@ class HubType(Enum):
     TEETERING: two blades on one teeter hinge, beta_G(m) = beta_T (-1)^m (paper eq 2/21).
     HINGELESS: each blade has its own flap spring (used for rotors with three or more blades, where the equations
     become constant-coefficient in the multiblade frame).
+    GIMBALLED: three or more blades on a yoke tilting on a gimbal, beta_G(m) = beta_1c cos psi_m + beta_1s sin psi_m
+    (``sim.system.hubs.GimballedHub``).
     """
 
     TEETERING = "teetering"
     HINGELESS = "hingeless"
+    GIMBALLED = "gimballed"
 
 
 class MachCorrection(Enum):
@@ -124,6 +127,10 @@ class RotorParameters:
     """f_nu_zeta of the paper's Fig. 13: the rigid-blade lag table times it; the elastic blade's bending stiffnesses
     (flap and lag) times its square ("increasing the blade stiffnesses by a factor of f^2", paper V.B)."""
     teeter_damping_ratio: float = spec(None, Check.NON_NEGATIVE)
+    gimbal_frequency_per_rev: float = spec(None, Check.POSITIVE)
+    """nu_G: the in-vacuo gimbal frequency in the rotating frame [per rev] (``sim.system.hubs.gimbal_spring``); read
+    only where ``hub`` is gimballed."""
+    gimbal_damping_ratio: float = spec(None, Check.NON_NEGATIVE)
     hub_polar_inertia: float = spec("inertia", Check.NON_NEGATIVE)
     root_cutout: float = spec(None, Check.FRACTION)
     induced_inflow: InducedInflow = spec()

@@ -37,7 +37,7 @@ def mode_recording_data(animation: ModeAnimation, *, deflection_scale: float, bl
         application_id=APPLICATION_ID,
         time=animation.time,
         revolution=animation.time / seconds_per_revolution(model),
-        signals=signals_of(model, animation.displacement, np.full(count, trim.collective),
+        signals=signals_of(model, animation.time, animation.displacement, np.full(count, trim.collective),
                            np.full(count, animation.analysis.inflow_ratio), np.zeros(count), excitation=False),
         scene=scene_series(trim, animation.time, animation.displacement, deflection_scale=deflection_scale,
                            blade_deflection_scale=blade_deflection_scale),

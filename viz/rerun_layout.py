@@ -97,16 +97,16 @@ _BLADE_PATH = re.compile(r"blade_[0-9]+/")
 def signal_group(spec: SignalSpec) -> SignalGroup:
     """The group of a signal (first matching rule wins).
 
-    ``wing_tip/*`` in metres -> wing tip translations, otherwise wing tip rotations; ``rotor/teeter``,
-    ``rotor/coning`` -> rotor teeter and coning; ``rotor/azimuth*`` -> rotor azimuth; ``rotor/collective`` ->
-    collective; ``flight/inflow_ratio`` -> inflow ratio; ``excitation/*`` -> wing-tip excitation; ``blade_<n>/*``
-    whose name holds ``torsion`` -> blade tip torsion, other ``blade_<n>/*`` in metres -> blade tip deflections,
-    in radians -> blade flap and lag angles (rigid blades); everything else -> other signals.
+    ``wing_tip/*`` in metres -> wing tip translations, otherwise wing tip rotations; ``rotor/teeter``, ``rotor/coning``,
+    ``rotor/gimbal_*`` (a gimballed hub's tilt) -> rotor teeter and coning; ``rotor/azimuth*`` -> rotor azimuth;
+    ``rotor/collective`` -> collective; ``flight/inflow_ratio`` -> inflow ratio; ``excitation/*`` -> wing-tip
+    excitation; ``blade_<n>/*`` whose name holds ``torsion`` -> blade tip torsion, other ``blade_<n>/*`` in metres ->
+    blade tip deflections, in radians -> blade flap and lag angles (rigid blades); everything else -> other signals.
     """
     path, unit = spec.path, spec.unit
     if path.startswith("wing_tip/"):
         return WING_TIP_TRANSLATIONS if unit == "m" else WING_TIP_ROTATIONS
-    if path in ("rotor/teeter", "rotor/coning"):
+    if path in ("rotor/teeter", "rotor/coning") or path.startswith("rotor/gimbal_"):
         return ROTOR_FLAP
     if path.startswith("rotor/azimuth"):
         return ROTOR_AZIMUTH

@@ -1,13 +1,14 @@
 """A simulation as recording input: named signals, the deformed scene and the event log, for a whole result or
 block by block while it runs (``sim.workflows.simulation_blocks``).
 
-Signals (SI, radians): ``wing_tip/<dof>`` (x_h, y_h, z_h [m], alpha_h, phi_h, zeta_h [rad]), ``rotor/teeter``,
-``rotor/coning`` (rigid model), ``rotor/azimuth_perturbation``, the model's blade signals (rigid:
-``blade_<m>/flap_angle`` and ``lag_angle`` [rad]; elastic: tip flap and lag deflections [m] and elastic torsion
-[rad]), ``rotor/collective``, ``flight/inflow_ratio`` and, for a forced run only, ``excitation/force`` (the
-generalised force of a tip impulse or chirp; an unforced run has none, rather than a line at zero). The scene draws
+Signals (SI, radians): ``wing_tip/<dof>`` (x_h, y_h, z_h [m], alpha_h, phi_h, zeta_h [rad]), ``rotor/<hub
+coordinate>`` (``rotor/teeter``; ``rotor/gimbal_cosine``, ``rotor/gimbal_sine``), ``rotor/coning`` (rigid model),
+``rotor/azimuth_perturbation``, the model's blade signals (rigid: ``blade_<m>/flap_angle`` and ``lag_angle``
+[rad]; elastic: tip flap and lag deflections [m] and elastic torsion [rad]), ``rotor/collective``,
+``flight/inflow_ratio`` and, for a forced run only, ``excitation/force`` (the generalised force of a tip impulse or
+chirp; an unforced run has none, rather than a line at zero). The scene draws
 the wing, pylon, hub and blades with the perturbation from trim magnified, the wing-tip coordinates by
-``deflection_scale`` and the rotor's (teeter, coning, blade coordinates) by ``blade_deflection_scale``; the rotor
+``deflection_scale`` and the rotor's (hub, coning, blade coordinates) by ``blade_deflection_scale``; the rotor
 azimuth is not scaled.
 """
 
@@ -51,19 +52,20 @@ _WING_KINDS = (DofKind.WING_TIP,)
 _UNSCALED_KINDS = (DofKind.ROTOR_AZIMUTH,)
 
 
-def signals_of(model, displacement: np.ndarray, collective: np.ndarray, inflow_ratio: np.ndarray,
+def signals_of(model, time: np.ndarray, displacement: np.ndarray, collective: np.ndarray, inflow_ratio: np.ndarray,
                forcing: np.ndarray, *, excitation: bool) -> tuple[TimeSignal, ...]:
-    """The named signals of samples (see the module docstring); ``excitation``: include ``excitation/force``."""
+    """The named signals of samples at ``time`` [s] (see the module docstring); ``excitation``: include
+    ``excitation/force``."""
     layout = model.layout
     q = displacement
     signals = [TimeSignal(f"wing_tip/{d.name}", d.unit, q[:, i]) for i, d in enumerate(layout.dofs[:6])]
     names = layout.names
-    if "teeter" in names:
-        signals.append(TimeSignal("rotor/teeter", "rad", q[:, layout.index("teeter")]))
+    for dof in model.hub.coordinates():  # rotor/teeter, rotor/gimbal_cosine and rotor/gimbal_sine
+        signals.append(TimeSignal(f"rotor/{dof.name}", dof.unit, q[:, layout.index(dof.name)]))
     if "coning" in names:
         signals.append(TimeSignal("rotor/coning", "rad", q[:, layout.index("coning")]))
     signals.append(TimeSignal("rotor/azimuth_perturbation", "rad", q[:, layout.index("rotor_azimuth")]))
-    for path, unit, values in model.blade_tip_signals(q):
+    for path, unit, values in model.blade_tip_signals(time, q):
         signals.append(TimeSignal(path, unit, values))
     signals.append(TimeSignal("rotor/collective", "rad", collective))
     signals.append(TimeSignal(INFLOW_RATIO_SIGNAL, "-", inflow_ratio))
@@ -74,7 +76,7 @@ def signals_of(model, displacement: np.ndarray, collective: np.ndarray, inflow_r
 
 def simulation_signals(result: SimulationResult) -> tuple[TimeSignal, ...]:
     """The named signals of a whole result (``excitation/force`` only if the run was forced)."""
-    return signals_of(result.trim.model, result.displacement, result.collective, result.inflow_ratio,
+    return signals_of(result.trim.model, result.time, result.displacement, result.collective, result.inflow_ratio,
                       result.forcing, excitation=bool(np.any(result.forcing != 0.0)))
 
 
@@ -137,8 +139,8 @@ class SimulationRecordingBlocks:
         self.blade_deflection_scale = float(blade_deflection_scale)
         model = trim.model
         zeros = np.zeros((1, model.dimension))
-        specs = tuple(signal.spec for signal in signals_of(model, zeros, np.zeros(1), np.zeros(1), np.zeros(1),
-                                                           excitation=excitation))
+        specs = tuple(signal.spec for signal in signals_of(model, np.zeros(1), zeros, np.zeros(1), np.zeros(1),
+                                                           np.zeros(1), excitation=excitation))
         scene = scene_series(trim, np.zeros(1), trim.displacement[None], deflection_scale=self.deflection_scale,
                              blade_deflection_scale=self.blade_deflection_scale)
         self.header = RecordingHeader(
@@ -156,8 +158,8 @@ class SimulationRecordingBlocks:
         return RecordingBlock(
             time=block.time,
             revolution=block.time * omega / (2.0 * np.pi),
-            signals=signals_of(model, block.displacement, block.collective, block.inflow_ratio, block.forcing,
-                               excitation=self.excitation),
+            signals=signals_of(model, block.time, block.displacement, block.collective, block.inflow_ratio,
+                               block.forcing, excitation=self.excitation),
             scene=scene_series(self.trim, block.time, block.displacement, deflection_scale=self.deflection_scale,
                                blade_deflection_scale=self.blade_deflection_scale),
             events=event_records(block.events),

@@ -91,9 +91,10 @@ def label_groups(model) -> tuple[LabelGroup, ...]:
     if rotor_weights is not None:  # a model with its own rotor coordinates (the elastic blade modes)
         groups.extend(LabelGroup(label, LABEL_NAMES[label], weight) for label, weight in rotor_weights)
     else:
-        if model.teetering:
+        hub_flap = model.hub.root_flap_gram(layout)
+        if np.any(hub_flap):  # the hub flaps the blades cyclically (teeter, gimbal): coning is the collective flap
             groups.append(rotor_group("beta0", [layout.index("coning")], True))
-            groups.append(rotor_group("beta1", [layout.index("teeter")], True))
+            groups.append(LabelGroup("beta1", LABEL_NAMES["beta1"], inertia * omega**2 * hub_flap))
         else:
             flaps = layout.indices(DofKind.BLADE_FLAP)
             groups.append(rotor_group("beta0", flaps, True))

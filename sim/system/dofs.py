@@ -7,9 +7,10 @@ Order (both blade models):
    ``zeta_h`` (yaw, nose left) [rad];
 2. ``rotor_azimuth``: the rotor azimuth perturbation psi_s [rad] (the rotor is free: windmill, paper III.B), so the
    azimuth of blade m is psi_m = Omega t + psi_s + 2 pi (m - 1) / N_b;
-3. the hub's own coordinates (``sim.system.hubs``): ``teeter`` beta_T for a teetering hub, none for a hingeless one;
-   then the rigid blades' flap hinges: ``coning`` beta_0 with a teeter (blade m flaps by beta_0 + (-1)^m beta_T,
-   paper eq 2), else ``flap_m`` per blade;
+3. the hub's own coordinates (``sim.system.hubs``): ``teeter`` beta_T for a teetering hub, ``gimbal_cosine``
+   and ``gimbal_sine`` beta_1c, beta_1s for a gimballed one, none for a hingeless one; then the rigid blades' flap
+   hinges: ``coning`` beta_0 where the hub flaps the blades cyclically (blade m flaps by beta_0 + (-1)^m beta_T, paper eq 2,
+   or beta_0 + beta_1c cos psi_m + beta_1s sin psi_m), else ``flap_m`` per blade;
 4. per blade, its structural coordinates: rigid model ``lag_m`` [rad]; elastic model: blade modes;
 5. with the wing in N finite elements instead of condensed to its tip (``sim.structure.wing_finite_elements``): the six
    coordinates of each internal wing node k = 1 ... N - 1 from root to tip, ordered and signed like the tip's:
@@ -30,6 +31,7 @@ class DofKind(Enum):
     WING_TIP = "wing_tip"
     ROTOR_AZIMUTH = "rotor_azimuth"
     TEETER = "teeter"
+    GIMBAL = "gimbal"
     CONING = "coning"
     BLADE_FLAP = "blade_flap"
     BLADE_LAG = "blade_lag"
@@ -102,12 +104,12 @@ def with_wing_nodes(layout: DofLayout, element_count: int | None) -> DofLayout:
 
 def rigid_blade_layout(blade_count: int, hub_coordinates: tuple[Dof, ...]) -> DofLayout:
     """Coordinates of the rigid-blade model (module docstring for the order): after the hub's coordinates
-    (``sim.system.hubs``) the blade flap hinges, one collective ``coning`` where the hub's teeter already is the
-    differential flap of the two blades, else ``flap_m`` per blade, then ``lag_m`` per blade."""
+    (``sim.system.hubs``) the blade flap hinges, one collective ``coning`` where the hub's teeter or gimbal already
+    flaps the blades cyclically, else ``flap_m`` per blade, then ``lag_m`` per blade."""
     dofs = list(WING_TIP_DOFS)
     dofs.append(Dof("rotor_azimuth", r"$\psi_s$", "rad", DofKind.ROTOR_AZIMUTH))
     dofs.extend(hub_coordinates)
-    if any(dof.kind is DofKind.TEETER for dof in hub_coordinates):
+    if any(dof.kind in (DofKind.TEETER, DofKind.GIMBAL) for dof in hub_coordinates):
         dofs.append(Dof("coning", r"$\beta_0$", "rad", DofKind.CONING))
     else:
         dofs.extend(Dof(f"flap_{m}", rf"$\beta_{m}$", "rad", DofKind.BLADE_FLAP, m) for m in range(1, blade_count + 1))
@@ -134,8 +136,9 @@ def blade_passage_symmetry(layout: DofLayout, blade_count: int) -> np.ndarray:
     """Signed permutation S with R(t + T/N_b, S q, S qdot, S qddot) = S R(t, q, qdot, qddot), T = 2 pi / Omega.
 
     After one blade passage blade m stands where blade m + 1 stood: per-blade coordinates shift cyclically by one
-    blade, and the teeter angle changes sign (beta_G(m) = beta_T (-1)^m). Wing and rotor-azimuth coordinates do
-    not change. The linearisation uses it to compute one blade passage and fill the revolution.
+    blade, and the teeter angle changes sign (beta_G(m) = beta_T (-1)^m). Wing, rotor-azimuth and gimbal-tilt
+    coordinates do not change (the tilted disk is the same for the next blade). The linearisation uses it to compute
+    one blade passage and fill the revolution.
     """
     n = layout.count
     symmetry = np.zeros((n, n))

@@ -311,7 +311,8 @@ class ElasticBladeModel:
         self._structure = SystemResidualStructure(
             _shared.layout_indices, self.blade_count,
             ElasticBlades(tuple(tuple(int(i) for i in block) for block in _shared.mode_indices), self.dimension,
-                          _shared.has_mass_centre_offset, quadrature.has_tension_centre_offset))
+                          _shared.has_mass_centre_offset, quadrature.has_tension_centre_offset),
+            self.hub.root_flap(self.layout))
         integrals = basis.foreshortening_integrals
         self._blade_data = ElasticBladeData(
             blade_mass=_shared.blade_mass,
@@ -431,8 +432,8 @@ class ElasticBladeModel:
 
     @property
     def trim_coordinates(self) -> tuple[int, ...]:
-        kinds = (DofKind.TEETER, DofKind.BLADE_MODE)
-        return tuple(i for i, d in enumerate(self.layout.dofs) if d.kind in kinds)
+        hub = {dof.name for dof in self.hub.coordinates()}
+        return tuple(i for i, d in enumerate(self.layout.dofs) if d.name in hub or d.kind is DofKind.BLADE_MODE)
 
     def with_operating_point(self, operating_point: OperatingPoint) -> "ElasticBladeModel":
         """The same system at another operating point, in the same coordinates: the blade modes are kept (a Ritz
@@ -552,6 +553,13 @@ class ElasticBladeModel:
             ("zeta0", lag_gram, mean), ("zeta1", lag_gram, np.eye(nb) - mean),
         ):
             groups.append((label, nb * omega2 * to_z.T @ np.kron(block, gram) @ to_z))
+        # a root flap that the constant map does not hold (a gimbal's beta_1c cos psi_m + beta_1s sin psi_m): its
+        # azimuth-averaged Gram (``Hub.root_flap_gram``) joins the differential flap; its cross terms with the blade
+        # modes vary with the azimuth and average to zero over a revolution (left out of the weight)
+        flap_map = self._shared.flap_map
+        cyclic = self.hub.root_flap_gram(self.layout) - flap_map.T @ flap_map
+        label, weight = groups[1]
+        groups[1] = (label, weight + nb * omega2 * flap_gram[0, 0] * cyclic)
         for label, block in (("eta0", mean), ("eta1", np.eye(nb) - mean)):
             groups.append((label, nb * omega2 * higher_to_q.T @ np.kron(block, np.eye(len(higher))) @ higher_to_q))
         return groups
@@ -645,9 +653,10 @@ class ElasticBladeModel:
         blades = self._positions(kin, radius, sampled["lag"] @ self._basis.shapes, sampled["flap"] @ self._basis.shapes)[0]
         return system_scene(self.parameters, self._shared.layout_indices, q, kin.system, blades, wing_points)
 
-    def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
+    def blade_tip_signals(self, time, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
         """Elastic tip deflections per blade in the blade frame: flap w and lag v [m], elastic torsion phi [rad]
-        (rows of ``displacement`` (T, n)); teeter and rigid rotations are separate coordinates."""
+        (rows of ``displacement`` (T, n); they do not depend on ``time``); the hub's flap and the rigid rotations
+        are separate coordinates."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
         tip = sample_fields(self._basis.beam, np.array([self.parameters.rotor.radius]))
         values = {name: (tip[name] @ self._basis.shapes)[0] for name in ("flap", "lag", "torsion")}

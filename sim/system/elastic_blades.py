@@ -273,7 +273,8 @@ def _mass_centre_offset_loads(component, data, kin):
              + xp.sum(along_flap_slope * in_blade, axis=-1) @ data.point_flap_slope)
     generalized = generalized + _assemble_blade_loads(component, kin, xp.zeros_like(couple), couple, modal)
     # the hub's flap pitches the blade by k_beta beta_G
-    return generalized + (pitch_force @ data.point_outboard) @ kin.system.pitch_flap_map
+    pitch_partial = kin.system.pitch_flap_coupling * kin.system.flap_partial  # d(k_beta beta_G(m))/dq (B, Nb, n)
+    return generalized + jets.contract("bm,bmi->bi", pitch_force @ data.point_outboard, pitch_partial)
 
 
 def foreshortening_inertial_loads(data, kin, w1, w2):

@@ -123,8 +123,9 @@ class ProprotorModel(Protocol):
         """The rotor label groups (label, (n, n) weight) of a model with its own rotor coordinates; None: the groups
         come from the layout's flap and lag coordinates."""
 
-    def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
-        """(name, unit, samples) of the blade motions a recording shows."""
+    def blade_tip_signals(self, time, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
+        """(name, unit, samples) of the blade motions a recording shows, at ``time`` (T,) [s] and ``displacement``
+        (T, n)."""
 
     def scene(self, time, displacement, *, wing_points: int = 11) -> SceneGeometry:
         """Points of the deformed geometry (inertial frame) at each sample."""

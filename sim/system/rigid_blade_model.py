@@ -163,7 +163,8 @@ class RigidBladeModel:
         self.linear_mass = linear.mass  # the wing structure
         self.linear_load = linear.load
         self._structure = SystemResidualStructure(_shared.layout_indices, self.blade_count,
-                                                  RigidBlades(tuple(int(i) for i in _shared.lag_indices)))
+                                                  RigidBlades(tuple(int(i) for i in _shared.lag_indices)),
+                                                  self.hub.root_flap(self.layout))
         self._residual_data = system_residual_data(
             parameters, operating_point, _shared.hub_flap_map, _shared.aerodynamics,
             linear._replace(stiffness=stiffness, damping=damping),
@@ -240,8 +241,9 @@ class RigidBladeModel:
     @property
     def trim_coordinates(self) -> tuple[int, ...]:
         """Coordinates solved for in the windmill trim: the rotor's (hub flap and blade) coordinates."""
-        kinds = (DofKind.TEETER, DofKind.CONING, DofKind.BLADE_FLAP, DofKind.BLADE_LAG)
-        return tuple(i for i, d in enumerate(self.layout.dofs) if d.kind in kinds)
+        hub = {dof.name for dof in self.hub.coordinates()}
+        kinds = (DofKind.CONING, DofKind.BLADE_FLAP, DofKind.BLADE_LAG)
+        return tuple(i for i, d in enumerate(self.layout.dofs) if d.name in hub or d.kind in kinds)
 
     def with_operating_point(self, operating_point: OperatingPoint) -> "RigidBladeModel":
         """The same system at another operating point (shares the precomputed data)."""
@@ -322,11 +324,15 @@ class RigidBladeModel:
         energy = system_energy(self._structure, self._residual_data, t, q, qd)
         return energy[0] if np.ndim(displacement) == 1 else energy
 
-    def blade_tip_signals(self, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
-        """Blade flap and lag angles [rad] per blade (``blade_<m>/flap_angle``, ``blade_<m>/lag_angle``; rows of
-        ``displacement`` (T, n)); rigid blades have no torsion and no tip deflection of their own."""
+    def blade_tip_signals(self, time, displacement) -> tuple[tuple[str, str, np.ndarray], ...]:
+        """Blade flap and lag angles [rad] per blade (``blade_<m>/flap_angle``: precone, the hub's root flap and the
+        blade's own; ``blade_<m>/lag_angle``) at ``time`` (T,) [s] and ``displacement`` (T, n); rigid blades have no
+        torsion and no tip deflection of their own."""
         q = np.atleast_2d(np.asarray(displacement, dtype=float))
-        flap = q @ self._shared.flap_map.T + self.parameters.rotor.precone
+        t = np.broadcast_to(np.asarray(time, dtype=float), (q.shape[0],))
+        zeros = np.zeros_like(q)
+        flap = (self._kinematics(t, q, zeros, zeros).system.root_flap[0]
+                + q @ self._shared.own_flap_map.T)
         signals = []
         for m in range(self.blade_count):
             signals.append((f"blade_{m + 1}/flap_angle", "rad", flap[:, m]))
@@ -360,18 +366,13 @@ class _SharedData:
     properties: RigidBladeProperties
     wing: WingParts
     structure: LinearStructure  # the wing, the hub's springs and the blades' own flap (coning) hinge springs
-    hub_flap_map: np.ndarray  # (Nb, n): the hub's root flap beta_G = G q
+    hub_flap_map: np.ndarray  # (Nb, n): G of a hub whose root flap is beta_G = G q (``Hub.root_flap_map``)
     own_flap_map: np.ndarray  # (Nb, n): the blades' own flap coordinates
     own_pitch_flap_map: np.ndarray  # (Nb, n): k_beta times the flap of the blades' own hinges where coupled
     lag_indices: np.ndarray
     layout_indices: LayoutIndices
     aerodynamics: AerodynamicTheory
     wing_elements: WingElementTerms | None  # the wing in finite elements, None: condensed
-
-    @property
-    def flap_map(self) -> np.ndarray:
-        """(Nb, n): the blade flap angle (without precone) = flap_map @ q, the hub's and the blades' own."""
-        return self.hub_flap_map + self.own_flap_map
 
     @classmethod
     def build(cls, parameters: SystemParameters, layout: DofLayout, wing_element_count: int | None,

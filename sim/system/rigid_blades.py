@@ -115,8 +115,8 @@ class RigidBlades:
         lag_axis = flapped[0][..., :, 2]
         joint_axes = motion.tip_axes[:, :, None, :] + np.zeros((1, 1, blade_count, 1))
         joint_axes = jets.replaced(joint_axes, (slice(None), index.rotor_azimuth), shaft[:, None, :])
-        flap_map = system.flap_map + data.own_flap_map
-        joint_axes = joint_axes + flap_map.T[None, :, :, None] * frames.flap_axes[:, None]
+        flap_partial = system.flap_partial + data.own_flap_map  # dbeta(m)/dq (B, Nb, n), the hub's and the own
+        joint_axes = joint_axes + jets.contract("bmi,bmk->bimk", flap_partial, frames.flap_axes)
         joint_axes = jets.replaced(joint_axes, (slice(None), lag_indices, np.arange(blade_count)), lag_axis)
         axis_partial = jets.cross(joint_axes, axis[0][:, None])  # (B, n, Nb, 3)
         return RigidBladeKinematics(

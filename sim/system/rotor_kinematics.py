@@ -5,7 +5,8 @@ acceleration, ``sim.system.jets``) throughout, NumPy or JAX arrays.
 
 Azimuth of blade m: psi_m = Omega t + psi_s + 2 pi (m - 1) / N_b (``sim.system.dofs``), its rate Omega + psi_s' and
 acceleration psi_s''. Hub rotating frame C_R(m) = C_wing-tip R_x(...) (``sim.system.frames.hub_rotating``); blade
-root frame C_B(m) = C_R(m) R_y(-(beta_p + beta_G(m) + extra flap of the blade model)) (flap up about -y).
+root frame C_B(m) = C_R(m) R_y(-(beta_p + beta_G(m) + extra flap of the blade model)) (flap up about -y), beta_G(m)
+the hub's root flap (``sim.system.hubs.RootFlap``).
 """
 
 from __future__ import annotations
@@ -22,10 +23,12 @@ from sim.system.system_parts import LayoutIndices, WingTipMotion, rigid_body_rot
 @dataclass(frozen=True, eq=False)
 class RotorFrames:
     """Jets of the hub rotating frame of each blade ``rotating`` (3, B, N_b, 3, 3) (columns: the blade's hub axes in
-    inertial components, the third along the shaft), and the shaft axis ``shaft`` (B, 3) at the current state."""
+    inertial components, the third along the shaft), the shaft axis ``shaft`` (B, 3) at the current state, and the
+    jets of the blade azimuths psi_m ``azimuth`` (3, B, N_b)."""
 
     rotating: np.ndarray
     shaft: np.ndarray
+    azimuth: np.ndarray
 
     @property
     def flap_axes(self) -> np.ndarray:
@@ -49,18 +52,18 @@ def rotor_frames(motion: WingTipMotion, q_jet, time, rotational_speed: float, bl
         [blade_phase, np.zeros_like(blade_phase), np.zeros_like(blade_phase)]
     )[:, None, :]  # (3, B, Nb)
     rotating = hub_rotating(motion.wing_rotation[:, :, None], azimuth)  # (3, B, Nb, 3, 3)
-    return RotorFrames(rotating, rotating[0, :, 0, :, 2])
+    return RotorFrames(rotating, rotating[0, :, 0, :, 2], azimuth)
 
 
-def root_flap(q_jet, flap_map: np.ndarray, precone: float):
-    """Jets (3, B, N_b) of the root flap angle beta_p + (flap_map @ q) of each blade: ``flap_map`` (N_b, n) the hub's
-    root flap map G (``sim.system.hubs``), plus the blade model's own flap coordinates where it has them."""
-    flap = jets.contract("obi,mi->obm", q_jet, flap_map)
+def with_precone(flap, precone: float):
+    """Jets (3, B, N_b) of the root flap beta_p + beta_G(m) of each blade from the jets ``flap`` of beta_G(m) (the
+    hub's, ``sim.system.hubs.RootFlap``)."""
     return jets.replaced(flap, 0, flap[0] + precone)
 
 
 def pitch_flap(q_jet, pitch_flap_map: np.ndarray):
-    """Jets (3, B, N_b) of the pitch-flap coupling k_beta beta_G(m) = (k_beta G) @ q (paper eq 36)."""
+    """Jets (3, B, N_b) of a pitch-flap coupling linear in q, k_beta beta(m) = (k_beta G) @ q (paper eq 36): that of
+    the blades' own flap hinges (the hub's is k_beta times its ``RootFlapMotion.angle``)."""
     return jets.contract("obi,mi->obm", q_jet, pitch_flap_map)
 
 
@@ -82,13 +85,14 @@ def pylon_and_hub_inertial_forces(motion: WingTipMotion, frames: RotorFrames, az
     return pylon + rigid_body_rotation_forces(frames.hub_rotation, hub_partial, hub_inertia)
 
 
-def resultant_generalized_forces(motion: WingTipMotion, frames: RotorFrames, index: LayoutIndices, flap_map: np.ndarray,
+def resultant_generalized_forces(motion: WingTipMotion, frames: RotorFrames, index: LayoutIndices, flap_partial,
                                  force, hub_moment):
     """Generalised forces (B, n) of per-blade load resultants acting on bodies carried by the blade roots: ``force``
     (B, N_b, 3) and its moment about the rotor centre ``hub_moment`` (B, N_b, 3), inertial components. The wing tip
     takes the total force and its moment about the tip (tip translations and rotation axes), the rotor azimuth the
-    shaft component of the total hub moment, and a hub coordinate h_j the root flap moments sum_m G_mj (-y_R(m)) .
-    H_m (``flap_map`` G, ``sim.system.hubs``). The blade model adds its own coordinates' forces."""
+    shaft component of the total hub moment, and every coordinate q_i the root flap moments
+    sum_m (dbeta_G(m)/dq_i) (-y_R(m)) . H_m (``flap_partial`` (B, N_b, n), ``sim.system.hubs.RootFlapMotion``). The
+    blade model adds its own coordinates' forces."""
     xp = jets.namespace(force, hub_moment)
     total = force.sum(axis=1)
     tip_moment = jets.cross(motion.hub[0] - motion.tip[0], total) + hub_moment.sum(axis=1)
@@ -101,7 +105,7 @@ def resultant_generalized_forces(motion: WingTipMotion, frames: RotorFrames, ind
     azimuth[index.rotor_azimuth] = 1.0
     generalized = generalized + xp.sum(frames.shaft * hub_moment.sum(axis=1), axis=-1)[:, None] * azimuth
     root_moment = xp.sum(frames.flap_axes * hub_moment, axis=-1)  # (B, Nb)
-    return generalized + root_moment @ flap_map
+    return generalized + jets.contract("bm,bmi->bi", root_moment, flap_partial)
 
 
 @dataclass(frozen=True, eq=False)

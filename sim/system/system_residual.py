@@ -7,7 +7,8 @@ The system owns, for every blade model:
 - the coordinates' jets (value, rate, acceleration, ``sim.system.jets``) and the wing-tip motion
   (``sim.system.system_parts.wing_tip_motion``);
 - the rotor azimuth and the hub rotating frames (``sim.system.rotor_kinematics.rotor_frames``), the hub's root flap
-  beta_p + beta_G(m), beta_G = G q, and the pitch-flap coupling k_beta beta_G (paper eq 36; G of ``sim.system.hubs``);
+  beta_p + beta_G(m) and its partials dbeta_G(m)/dq (the hub's ``RootFlap`` component, ``sim.system.hubs``), and the
+  pitch-flap coupling k_beta beta_G (paper eq 36);
 - the rigid bodies it carries, pylon and hub (``pylon_and_hub_inertial_forces``), and the generalised forces of load
   resultants carried by the blade roots (``SystemKinematics.resultant_forces``);
 - the linear structure K, C, M, F (wing, wing finite elements, hub springs and the blade model's linear terms, put
@@ -33,14 +34,14 @@ import numpy as np
 
 from sim.aerodynamics.section_kinematics import AerodynamicTheory, SectionKinematics
 from sim.system import jets
+from sim.system.hubs import RootFlap
 from sim.system.rotor_kinematics import (
     RotorFrames,
-    pitch_flap,
     pylon_and_hub_inertial_forces,
     resultant_generalized_forces,
-    root_flap,
     rotor_frames,
     station_air_motion,
+    with_precone,
 )
 from sim.system.system_parts import LayoutIndices, LinearStructure, WingTipMotion, wing_tip_motion
 
@@ -48,16 +49,17 @@ from sim.system.system_parts import LayoutIndices, LinearStructure, WingTipMotio
 class SystemKinematics(NamedTuple):
     """The system's kinematics at a batch of states, what a blade component builds on: the coordinate jets
     ``q_jet`` (3, B, n), the wing tip (``motion``), the hub rotating frames (``frames``), the jets (3, B, N_b) of the
-    hub's root flap precone + G q (``root_flap``) and of its pitch-flap coupling k_beta G q (``pitch_flap``), the maps
-    G and k_beta G (N_b, n) themselves, the collective at 0.75 R [rad] and the layout's indices."""
+    hub's root flap precone + beta_G(m) (``root_flap``) and of its pitch-flap coupling k_beta beta_G(m)
+    (``pitch_flap``), the partials dbeta_G(m)/dq (B, N_b, n) (``flap_partial``), k_beta (``pitch_flap_coupling``), the
+    collective at 0.75 R [rad] and the layout's indices."""
 
     q_jet: Any
     motion: WingTipMotion
     frames: RotorFrames
     root_flap: Any
     pitch_flap: Any
-    flap_map: Any
-    pitch_flap_map: Any
+    flap_partial: Any
+    pitch_flap_coupling: Any
     collective: Any
     layout_indices: LayoutIndices
 
@@ -65,7 +67,7 @@ class SystemKinematics(NamedTuple):
         """Generalised forces (B, n) on the system's coordinates (wing tip, rotor azimuth, hub) of per-blade
         resultants carried by the blade roots: ``force`` (B, N_b, 3), its moment about the rotor centre
         ``hub_moment`` (B, N_b, 3), inertial components (``resultant_generalized_forces``)."""
-        return resultant_generalized_forces(self.motion, self.frames, self.layout_indices, self.flap_map, force,
+        return resultant_generalized_forces(self.motion, self.frames, self.layout_indices, self.flap_partial, force,
                                             hub_moment)
 
 
@@ -126,13 +128,14 @@ class BladeComponent(Protocol):
 @dataclass(frozen=True)
 class SystemResidualStructure:
     """What the system residual is specialised on (hashable: one compiled program per structure and batch size):
-    the layout's wing-tip and azimuth indices, the blade count, the blade component. Whether airloads act is data
-    (``SystemResidualData.airload_factor``), so that a system in vacuo shares the compiled code of the same system in
-    the air."""
+    the layout's wing-tip and azimuth indices, the blade count, the blade component and the hub's root flap
+    (``sim.system.hubs.RootFlap``). Whether airloads act is data (``SystemResidualData.airload_factor``), so that a
+    system in vacuo shares the compiled code of the same system in the air."""
 
     layout_indices: LayoutIndices
     blade_count: int
     blades: BladeComponent
+    root_flap: RootFlap
 
     @property
     def label(self) -> str:
@@ -151,8 +154,8 @@ class SystemResidualData(NamedTuple):
     pylon_mass: float
     pylon_inertia: np.ndarray  # (3, 3) wing-tip axes
     hub_inertia: np.ndarray  # (3, 3) hub axes
-    flap_map: np.ndarray  # (N_b, n) the hub's root flap map G
-    pitch_flap_map: np.ndarray  # (N_b, n) k_beta G
+    flap_map: np.ndarray  # (N_b, n) the hub's constant root flap map G (``sim.system.hubs.ConstantRootFlap``)
+    pitch_flap_coupling: float  # k_beta (paper eq 36)
     flight_speed: float
     induced_velocity: float
     collective: float
@@ -168,8 +171,8 @@ class SystemResidualData(NamedTuple):
 def system_residual_data(parameters, operating_point, flap_map: np.ndarray, aerodynamics: AerodynamicTheory,
                          linear: LinearStructure, blades, *, vacuum: bool) -> SystemResidualData:
     """The system's numbers from ``parameters`` (``sim.parameters.SystemParameters``) at ``operating_point``, the
-    hub's root flap map G, the section theory, the linear structure (without wing airloads in vacuo) and the blade
-    component's data; ``vacuum``: no blade airloads."""
+    hub's constant root flap map G (``sim.system.hubs.Hub.root_flap_map``), the section theory, the linear structure
+    (without wing airloads in vacuo) and the blade component's data; ``vacuum``: no blade airloads."""
     rotor, pylon = parameters.rotor, parameters.pylon
     hub_polar = rotor.hub_polar_inertia
     return SystemResidualData(
@@ -181,7 +184,7 @@ def system_residual_data(parameters, operating_point, flap_map: np.ndarray, aero
         pylon_inertia=np.diag([pylon.roll_inertia, pylon.pitch_inertia, pylon.yaw_inertia]),
         hub_inertia=np.diag([0.5 * hub_polar, 0.5 * hub_polar, hub_polar]),
         flap_map=flap_map,
-        pitch_flap_map=rotor.pitch_flap_coupling * flap_map,
+        pitch_flap_coupling=rotor.pitch_flap_coupling,
         flight_speed=parameters.flight_speed(operating_point.inflow_ratio),
         induced_velocity=operating_point.induced_velocity,
         collective=operating_point.collective,
@@ -202,8 +205,9 @@ def system_kinematics(structure: SystemResidualStructure, data: SystemResidualDa
     q_jet = xp.stack([q, qd, qdd])  # (3, B, n)
     motion = wing_tip_motion(data.mast_height, data.pylon_centre_of_mass_forward, q_jet, index)
     frames = rotor_frames(motion, q_jet, t, data.rotational_speed, structure.blade_count, index)
-    return SystemKinematics(q_jet, motion, frames, root_flap(q_jet, data.flap_map, data.precone),
-                            pitch_flap(q_jet, data.pitch_flap_map), data.flap_map, data.pitch_flap_map,
+    flap = structure.root_flap.motion(data.flap_map, q_jet, frames.azimuth)
+    return SystemKinematics(q_jet, motion, frames, with_precone(flap.angle, data.precone),
+                            data.pitch_flap_coupling * flap.angle, flap.partial, data.pitch_flap_coupling,
                             data.collective, index)
 
 

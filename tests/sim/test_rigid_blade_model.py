@@ -118,11 +118,13 @@ def test_trim_state_is_steady_in_the_rotating_frame():
     assert abs(trim.torque) < 1e-8 * scale
 
 
-@pytest.mark.parametrize("overrides", [None, {"rotor": {"blade_count": 3, "hub": "hingeless"}}])
+@pytest.mark.parametrize("overrides", [None, {"rotor": {"blade_count": 3, "hub": "hingeless"}},
+                                       {"rotor": {"blade_count": 3, "hub": "gimballed",
+                                                  "gimbal_frequency_per_rev": 1.2}}])
 def test_blade_passage_symmetry_of_the_residual_and_of_the_linearisation(overrides):
     """Axial flight: after one blade passage T/N_b the system is the same with the blades renumbered (and the teeter
-    sign flipped): R(t + T/N_b, S q, S qd, S qdd) = S R(t, q, qd, qdd). The linearisation that fills the revolution
-    by this symmetry equals the one computed at every azimuth."""
+    sign flipped, the gimbal's tilt unchanged): R(t + T/N_b, S q, S qd, S qdd) = S R(t, q, qd, qdd). The
+    linearisation that fills the revolution by this symmetry equals the one computed at every azimuth."""
     from sim.solvers.linearization import linearize
     from sim.solvers.trim import trim_windmill
 

@@ -202,12 +202,12 @@ def test_what_if_change_keeps_the_coordinates(model):
     shapes = trim.model.modal_basis.shapes
     rng = np.random.default_rng(7)
     q = trim.displacement + rng.normal(size=model.dimension) * 0.01
-    tip = {name: value for name, _, value in trim.model.blade_tip_signals(q[None])}
+    tip = {name: value for name, _, value in trim.model.blade_tip_signals(np.zeros(1), q[None])}
     wing = trim.model.with_parameters(changed_parameters(config, {"wing": {"torsion_stiffness_factor": 0.5}}))
     assert wing.modal_basis is trim.model.modal_basis
     blade = trim.model.with_parameters(changed_parameters(config, {"blade": {"property_scale": 2.0}}))
     assert np.array_equal(blade.modal_basis.shapes, shapes)
-    changed_tip = {name: value for name, _, value in blade.blade_tip_signals(q[None])}
+    changed_tip = {name: value for name, _, value in blade.blade_tip_signals(np.zeros(1), q[None])}
     assert changed_tip.keys() == tip.keys()
     for name, value in changed_tip.items():
         np.testing.assert_allclose(value, tip[name], rtol=1e-6, atol=1e-12, err_msg=name)

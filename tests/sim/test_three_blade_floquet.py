@@ -1,8 +1,11 @@
 """A rotor with three blades: the multiblade transform makes the axial-flight equations constant (design.md), so the
 Floquet multipliers of the periodic system in rotating coordinates must equal exp(lambda T) of the eigenvalues lambda
 of the averaged fixed-frame system (Johnson, Rotorcraft Aeromechanics, ch. 15-16: multiblade coordinates give
-constant coefficients for N_b >= 3 in axial flight). Both blade models: the hub is one component
-(``sim.system.hubs``), so the elastic blades on the hingeless hub are the same blade model as on the teeter."""
+constant coefficients for N_b >= 3 in axial flight). Both blade models on two hubs: the hub is one component
+(``sim.system.hubs``), so the elastic blades on the hingeless hub are the same blade model as on the teeter. On the
+gimballed hub the tilt beta_1c, beta_1s already is a fixed-frame coordinate whose root flap
+beta_1c cos psi_m + beta_1s sin psi_m depends on the blade azimuth (Johnson, ch. 16, the gimballed rotor): a wrong
+azimuth partial of that flap, or a gimbal turning all blades alike, leaves periodic terms in the fixed frame."""
 
 import math
 
@@ -17,10 +20,15 @@ from sim.system.models import build_model
 from sim.solvers.trim import trim_windmill
 
 
-@pytest.fixture(scope="module", params=["rigid", "elastic"])
+@pytest.fixture(scope="module", params=[("rigid", "hingeless"), ("elastic", "hingeless"), ("rigid", "gimballed"),
+                                        ("elastic", "gimballed")], ids=lambda p: "-".join(p))
 def three_blade_system(request):
-    parameters = load_config(overrides={"rotor": {"blade_count": 3, "hub": "hingeless"}}).parameters
-    model = build_model(parameters, request.param)
+    model_name, hub = request.param
+    rotor = {"blade_count": 3, "hub": hub}
+    if hub == "gimballed":
+        rotor["gimbal_frequency_per_rev"] = 1.3  # a gimbal spring, so the tilt's stiffness enters too
+    parameters = load_config(overrides={"rotor": rotor}).parameters
+    model = build_model(parameters, model_name)
     trim = trim_windmill(model, 0.9)
     system = linearize(trim.model, trim.displacement, azimuth_samples=16)
     return model, system

@@ -118,6 +118,7 @@ def test_elastic_model_run_records_tip_deflections_and_torsion(tmp_path):
     recorded = read_mcap(write_mcap(data, tmp_path / "elastic.mcap"))
     units = {s.path: s.unit for s in recorded.signals}
     assert units["blade_1/tip_flap"] == "m" and units["blade_2/tip_torsion"] == "rad"
-    expected = dict((path, values) for path, _, values in result.trim.model.blade_tip_signals(result.displacement))
+    expected = dict((path, values) for path, _, values in result.trim.model.blade_tip_signals(result.time,
+                                                                                         result.displacement))
     assert np.array_equal(recorded.signal("blade_2/tip_lag").values, expected["blade_2/tip_lag"])
     assert np.max(np.abs(expected["blade_1/tip_flap"])) > 0.0
