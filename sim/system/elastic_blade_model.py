@@ -107,7 +107,7 @@ from sim.aerodynamics.quasi_steady import QuasiSteadyThinAerofoil, SectionAerody
 from sim.aerodynamics.section_kinematics import theory_name
 from sim.system.hubs import Hub, build_hub
 from sim.system.model_evaluation import ModelEvaluation
-from sim.parameters import HubType, SystemParameters
+from sim.parameters import SystemParameters
 from sim.system.operating_point import OperatingPoint
 from sim.system.scene import SceneGeometry, system_scene
 from sim.structure.rotating_beam import (
@@ -271,7 +271,6 @@ class ElasticBladeModel:
         self.operating_point = operating_point
         self.vacuum = vacuum
         self.blade_count = rotor.blade_count
-        self.teetering = rotor.hub is HubType.TEETERING
         self.hub: Hub = build_hub(rotor)
         self.mode_count = mode_count
         # modal structural damping of the blade modes: the configuration's blade.structural_damping_ratio unless given;

@@ -49,7 +49,6 @@ class ProprotorModel(Protocol):
     layout: DofLayout
     dimension: int
     blade_count: int
-    teetering: bool
     flight_speed: float
     wing_element_count: int | None
     """The wing in that many finite elements, its internal nodes' coordinates last; None: condensed to its tip."""

@@ -35,7 +35,7 @@ from sim.caveats import Caveat, CaveatKind
 from sim.system.dofs import DofKind, DofLayout, blade_passage_symmetry, rigid_blade_layout, with_wing_nodes
 from sim.system.hubs import Hub, build_hub
 from sim.system.model_evaluation import ModelEvaluation
-from sim.parameters import HubType, SystemParameters
+from sim.parameters import SystemParameters
 from sim.system.rigid_blades import RigidBladeData, RigidBladeKinematics, RigidBlades
 from sim.system.system_parts import (
     LayoutIndices,
@@ -131,7 +131,6 @@ class RigidBladeModel:
         self.wing_element_count = wing_element_count
         rotor = parameters.rotor
         self.blade_count = rotor.blade_count
-        self.teetering = rotor.hub is HubType.TEETERING
         self.hub: Hub = build_hub(rotor)
         self.layout: DofLayout = with_wing_nodes(rigid_blade_layout(rotor.blade_count, self.hub.coordinates()),
                                                  wing_element_count)
