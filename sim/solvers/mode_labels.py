@@ -4,8 +4,9 @@ Each label is a group of coordinates with a kinetic-energy weight at the rotor s
 - wing modes b, c, t (and the higher wing_roll, wing_yaw, wing_axial): the in-vacuo, non-rotating modes of the wing
   with pylon and rotor lumped at the hub; the participation of a Floquet mode is |phi_k^T M x_w|^2 (mass-normalised
   modes phi_k), each wing mode named by its dominant tip coordinate (z_h beam, x_h chord, alpha_h torsion ...);
-- rotor modes (multiblade): beta0 collective flap (coning), beta1 differential flap (teeter, or the non-collective
-  blade flap of a hingeless rotor), zeta0 collective lag, zeta1 the non-collective lag, weighted N_b I_beta;
+- rotor modes (multiblade): beta0 collective flap (coning), beta1 differential flap (teeter, gimbal tilt, or the
+  non-collective blade flap of a hingeless rotor), zeta0 collective lag, zeta1 the non-collective lag, weighted by
+  the blades' flap inertia (the hub's share by ``sim.system.hubs.Hub.root_flap_gram``);
 - rotor_azimuth / rotor_speed: the free rotor (polar inertia);
 - a model with its own rotor coordinates (the elastic-blade modes) gives its rotor groups by
   ``rotor_label_weights()``; eta0 / eta1 name its higher blade modes (torsion, second flap and lag ...).
@@ -26,7 +27,7 @@ from sim.system.dofs import DofKind
 
 LABEL_NAMES: dict[str, str] = {
     "beta0": "collective flap",
-    "beta1": "differential flap (teeter)",
+    "beta1": "differential flap (teeter, gimbal tilt)",
     "zeta0": "collective lag",
     "zeta1": "differential lag",
     "b": "wing beam bending",

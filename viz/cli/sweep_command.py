@@ -34,7 +34,8 @@ def add_parser(commands) -> None:
 
 def critical_table(result: SweepResult) -> list[str]:
     """The printed table of critical inflow ratios: every mode, its kind (flutter / divergence) and frequency."""
-    lines = [f"{'mode':<14}{'name':<30}{'critical V/(Omega R)':>22}  kind"]
+    width = max([30] + [len(result.curve(entry.label).name) + 2 for entry in result.critical])
+    lines = [f"{'mode':<14}{'name':<{width}}{'critical V/(Omega R)':>22}  kind"]
     start = float(result.inflow_ratio[0])
     for entry in result.critical:
         curve = result.curve(entry.label)
@@ -49,7 +50,7 @@ def critical_table(result: SweepResult) -> list[str]:
             kind = entry.describe()
         if entry.unstable and entry.dominant_group not in (None, entry.label, entry.label.rpartition("_")[0]):
             kind += f"; there mostly {entry.dominant_group}"
-        lines.append(f"{entry.label:<14}{curve.name:<30}{value:>22}  {kind}")
+        lines.append(f"{entry.label:<14}{curve.name:<{width}}{value:>22}  {kind}")
     return lines
 
 
