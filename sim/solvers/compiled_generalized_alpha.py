@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -112,8 +113,11 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
         periods = _phase_capacity(int(problem.periodic_steps))
         options = self._options
         evaluation = problem.evaluation
+        start, misses = time.perf_counter(), _chunk_program.cache_info().misses
         self._program = _chunk_program(evaluation.function, evaluation.structure, evaluation.packed.layout,
                                        evaluation.reverse_mode, n, periods, self._chunk_steps)
+        if _chunk_program.cache_info().misses > misses:  # compiled or loaded now, not kept in the process already
+            tally.compile_seconds += time.perf_counter() - start
         values = dict(alpha_m=self._alpha_m, alpha_f=self._alpha_f, beta=self._beta, gamma=self._gamma,
                       step=float(step), displacement_coefficient=self._displacement_coefficient,
                       velocity_coefficient=self._velocity_coefficient,

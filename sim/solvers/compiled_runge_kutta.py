@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import functools
 import math
+import time
 from dataclasses import dataclass
 from typing import Callable
 
@@ -76,8 +77,11 @@ class CompiledRungeKutta4Stepper(RungeKutta4Stepper):
         self._problem = problem
         self._chunk_steps = int(integrator.chunk_steps)
         evaluation = problem.evaluation
+        start, misses = time.perf_counter(), _chunk_program.cache_info().misses
         self._program = _chunk_program(evaluation.function, evaluation.structure, evaluation.packed.layout, n,
                                        self._chunk_steps)
+        if _chunk_program.cache_info().misses > misses:  # compiled or loaded now, not kept in the process already
+            tally.compile_seconds += time.perf_counter() - start
         self._forcing_direction = np.zeros(n)
         if problem.forcing_coordinate is not None:
             self._forcing_direction[problem.forcing_coordinate] = 1.0

@@ -102,6 +102,11 @@ class WorkCounters:
     iteration_matrix_factorizations: int
     linear_solves: int
     line_search_reductions: int
+    compile_seconds: float = 0.0
+    """Wall time [s] the march spent compiling its program, or loading it from the disk cache (a compiled march, the
+    first time in a process for its structure; 0 for a program already in the process or a Python stepper), and in a
+    simulation (``sim.workflows.simulation``) the residual's compiling during the march: apart from the marching, so
+    that a short first run is not taken for a slow integrator."""
 
     @property
     def residual_calls_per_step(self) -> float:
@@ -132,11 +137,13 @@ class WorkTally:
         "iteration_matrix_factorizations",
         "linear_solves",
         "line_search_reductions",
+        "compile_seconds",
     )
 
     def __init__(self) -> None:
         for name in self.__slots__:
             setattr(self, name, 0)
+        self.compile_seconds = 0.0
 
     def freeze(self) -> WorkCounters:
         """The counts so far, as an immutable record."""

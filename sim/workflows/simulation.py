@@ -14,7 +14,9 @@ cleanly at an amplitude limit and says why; Ctrl-C returns what was computed.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import time as clock
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Callable
@@ -193,6 +195,9 @@ class SimulationResult:
     compiled_march: bool
     """Marched in compiled chunks (``sim.solvers.compiled_generalized_alpha``, ``compiled_runge_kutta``); False: by a
     Python stepper."""
+    march_seconds: float = math.nan
+    """Wall time [s] of the march itself (with the streamed recording, without the trim and the start), its
+    program's compiling or loading included (``counters.compile_seconds``); not part of the results' numbers."""
 
     @property
     def perturbation(self) -> np.ndarray:
@@ -469,6 +474,8 @@ def simulate(
         return point.inflow_ratio, point.collective, forcing(time)
 
     stream = None if on_block is None else BlockStream(on_block, block_samples, trim, events, condition)
+    residual_compiling = model.evaluation.compiled.compile_seconds
+    march_start = clock.perf_counter()
     history: TimeHistory = march(
         system,
         initial_time=0.0,
@@ -482,6 +489,10 @@ def simulate(
         record_every=settings.record_every,
         sample_observer=None if stream is None else stream.add,
     )
+    march_seconds = clock.perf_counter() - march_start
+    # the residual's compiling during the march (batch sizes first used by the start or a Python stepper's Jacobians)
+    counters = dataclasses.replace(history.counters, compile_seconds=history.counters.compile_seconds
+                                   + model.evaluation.compiled.compile_seconds - residual_compiling)
     last = float(history.time[-1])
     final_events = []
     if history.stop_reason is StopReason.STOP_CONDITION:
@@ -510,7 +521,7 @@ def simulate(
         forcing=np.array([forcing(float(t)) for t in history.time]),
         stop_reason=history.stop_reason,
         stop_message=history.stop_message,
-        counters=history.counters,
+        counters=counters,
         jacobian_reuse=system.reuse_counters() if tangent_reuse is None else JacobianReuse(
             system.computed + tangent_reuse.computed, system.reused + tangent_reuse.reused,
             (system.computed + tangent_reuse.computed) * model.residual_evaluations_per_jacobian),
@@ -519,6 +530,7 @@ def simulate(
         config_toml=config_toml,
         settings=settings,
         compiled_march=compiled,
+        march_seconds=march_seconds,
     )
 
 

@@ -133,3 +133,19 @@ def test_a_ramp_is_marched_by_the_python_stepper_and_says_so(rigid):
     assert not run.compiled_march and "compiled" not in run.solver
     notes = [event.text for event in run.events if event.kind is EventType.INFO]
     assert any("marched by the Python stepper, not compiled" in text for text in notes), notes
+
+
+def test_the_march_programs_compiling_is_counted_apart_and_changes_no_number(rigid):
+    """A march whose program is not yet in the process spends compile_seconds > 0 (compiled, or loaded from the disk
+    cache) within march_seconds; the same run again uses the program kept in the process: compile_seconds exactly 0
+    (nothing compiled) and the same numbers bit for bit, so the rate the command line prints is the march's."""
+    from sim.solvers import compiled_generalized_alpha
+
+    impulse, settings = TipImpulse("z_h", 2000.0, 0.02), SimulationSettings(1.0, STEPS_PER_REVOLUTION)
+    compiled_generalized_alpha._chunk_program.cache_clear()
+    first = simulate(rigid, 1.0, impulse, settings)
+    again = simulate(rigid, 1.0, impulse, settings)
+    assert first.compiled_march and again.compiled_march
+    assert 0.0 < first.counters.compile_seconds < first.march_seconds
+    assert again.counters.compile_seconds == 0.0
+    np.testing.assert_array_equal(first.displacement, again.displacement)

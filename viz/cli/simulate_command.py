@@ -169,9 +169,15 @@ def run(arguments) -> int:
         written = outputs.commit()
     revolutions = result.revolution[-1]
     marched = "compiled" if result.compiled_march else "Python stepper"
-    print(f"{model.name}-blade simulation: {revolutions:.2f} revolutions in {elapsed:.2f} s "
-          f"({revolutions / elapsed:.1f} rev/s, {marched}), {result.counters.steps} steps; stopped: "
-          f"{result.stop_message}")
+    # the march's own rate, apart from its program's compiling or loading (the first time in a process for a
+    # structure) and from the trim and start (the residual's first compiled use, the mode shape's Floquet analysis)
+    compiling = result.counters.compile_seconds
+    marching = result.march_seconds - compiling
+    timing = (f"{elapsed:.2f} s (marching {marching:.2f} s: {revolutions / max(marching, 1e-9):.1f} rev/s, {marched}"
+              + (f"; compiling or loading compiled code {compiling:.2f} s" if compiling >= 0.005 else "")
+              + f"; trim and start {elapsed - result.march_seconds:.2f} s)")
+    print(f"{model.name}-blade simulation: {revolutions:.2f} revolutions in {timing}, {result.counters.steps} steps; "
+          f"stopped: {result.stop_message}")
     for event in result.events:
         print(f"  t = {event.time:8.4f} s  {event.kind.value:<22} {event.text}")
     report_caveats(result.trim.caveats)
