@@ -115,7 +115,8 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
         evaluation = problem.evaluation
         start, misses = time.perf_counter(), _chunk_program.cache_info().misses
         self._program = _chunk_program(evaluation.function, evaluation.structure, evaluation.packed.layout,
-                                       evaluation.reverse_mode, n, periods, self._chunk_steps)
+                                       evaluation.packed.classes, evaluation.reverse_mode, n, periods,
+                                       self._chunk_steps)
         if _chunk_program.cache_info().misses > misses:  # compiled or loaded now, not kept in the process already
             tally.compile_seconds += time.perf_counter() - start
         values = dict(alpha_m=self._alpha_m, alpha_f=self._alpha_f, beta=self._beta, gamma=self._gamma,
@@ -205,15 +206,21 @@ and forcing): compiling the elastic residual with its Jacobians in a loop takes 
 
 
 @functools.lru_cache(maxsize=None)
-def _chunk_program(residual, structure, layout, reverse_mode: bool, dimension: int, periodic_steps: int,
-                   chunk_steps: int):
+def _chunk_program(residual, structure, layout, data_classes: tuple, reverse_mode: bool, dimension: int,
+                   periodic_steps: int, chunk_steps: int):
     """The compiled march of ``chunk_steps`` steps: (data vector, constants, scales (2, n), forcing direction (n,),
     carry, times, forces, phases) -> (carry, per-step outputs), built once per process and residual, structure, data
     layout and shape; its traced form and XLA code are kept on disk (``sim.system.compiled_residual``)."""
     import jax
     import jax.numpy as jnp
 
-    from sim.system.compiled_residual import residual_name, traced_function, unpacked_data
+    from sim.system.compiled_residual import (
+        component_fingerprints,
+        persistent,
+        residual_name,
+        traced_function,
+        unpacked_data,
+    )
 
     differentiate = jax.jacrev if reverse_mode else jax.jacfwd
 
@@ -316,9 +323,13 @@ def _chunk_program(residual, structure, layout, reverse_mode: bool, dimension: i
                  + (jax.ShapeDtypeStruct((periods,), jnp.bool_),),
                  jax.ShapeDtypeStruct((chunk_steps,), jnp.float64), jax.ShapeDtypeStruct((chunk_steps,), jnp.float64),
                  jax.ShapeDtypeStruct((chunk_steps,), jnp.int64))
+    # the source of every class the program was traced from (components and data defined outside sim too)
+    classes = component_fingerprints(structure) + tuple(data_classes)
     identity = ("generalized-alpha chunk", residual.__module__, residual.__qualname__, repr(structure),
-                str(layout[0]), layout[1], bool(reverse_mode), n, periods, chunk_steps)
-    exported, _ = traced_function(chunk, identity, arguments,
-                                  f"the time march of the {residual_name(residual, structure)} ({n} coordinates)")
+                str(layout[0]), layout[1], classes, bool(reverse_mode), n, periods, chunk_steps)
+    exported = None
+    if persistent(classes):
+        exported, _ = traced_function(chunk, identity, arguments,
+                                      f"the time march of the {residual_name(residual, structure)} ({n} coordinates)")
     function = chunk if exported is None else exported.call
     return jax.jit(function).lower(*arguments).compile()

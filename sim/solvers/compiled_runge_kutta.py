@@ -78,8 +78,8 @@ class CompiledRungeKutta4Stepper(RungeKutta4Stepper):
         self._chunk_steps = int(integrator.chunk_steps)
         evaluation = problem.evaluation
         start, misses = time.perf_counter(), _chunk_program.cache_info().misses
-        self._program = _chunk_program(evaluation.function, evaluation.structure, evaluation.packed.layout, n,
-                                       self._chunk_steps)
+        self._program = _chunk_program(evaluation.function, evaluation.structure, evaluation.packed.layout,
+                                       evaluation.packed.classes, n, self._chunk_steps)
         if _chunk_program.cache_info().misses > misses:  # compiled or loaded now, not kept in the process already
             tally.compile_seconds += time.perf_counter() - start
         self._forcing_direction = np.zeros(n)
@@ -129,7 +129,7 @@ class CompiledRungeKutta4Stepper(RungeKutta4Stepper):
 
 
 @functools.lru_cache(maxsize=None)
-def _chunk_program(residual, structure, layout, dimension: int, chunk_steps: int):
+def _chunk_program(residual, structure, layout, data_classes: tuple, dimension: int, chunk_steps: int):
     """The compiled RK4 march of ``chunk_steps`` steps: (data vector, (h,), forcing direction (n,), (q, q̇, q̈),
     stage midpoint times, end times, forces (chunk, 2) at the midpoint and the end) -> (carry, per-step q, q̇, q̈
     and whether a stage met a singular mass matrix or a non-finite state), built once per process and residual,
@@ -139,7 +139,13 @@ def _chunk_program(residual, structure, layout, dimension: int, chunk_steps: int
     import jax.numpy as jnp
     import jax.scipy.linalg
 
-    from sim.system.compiled_residual import residual_name, traced_function, unpacked_data
+    from sim.system.compiled_residual import (
+        component_fingerprints,
+        persistent,
+        residual_name,
+        traced_function,
+        unpacked_data,
+    )
 
     def chunk(vector, constants, forcing_direction, carry, midpoints, ends, forces):
         data = unpacked_data(layout, vector)
@@ -184,9 +190,13 @@ def _chunk_program(residual, structure, layout, dimension: int, chunk_steps: int
     times = jax.ShapeDtypeStruct((chunk_steps,), jnp.float64)
     arguments = (vector_shape, jax.ShapeDtypeStruct((1,), jnp.float64), state, (state,) * 3, times, times,
                  jax.ShapeDtypeStruct((chunk_steps, 2), jnp.float64))
+    # the source of every class the program was traced from (components and data defined outside sim too)
+    classes = component_fingerprints(structure) + tuple(data_classes)
     identity = ("runge-kutta-4 chunk", residual.__module__, residual.__qualname__, repr(structure), str(layout[0]),
-                layout[1], n, chunk_steps)
-    exported, _ = traced_function(chunk, identity, arguments,
-                                  f"the RK4 time march of the {residual_name(residual, structure)} ({n} coordinates)")
+                layout[1], classes, n, chunk_steps)
+    exported = None
+    if persistent(classes):
+        exported, _ = traced_function(chunk, identity, arguments, f"the RK4 time march of the "
+                                      f"{residual_name(residual, structure)} ({n} coordinates)")
     function = chunk if exported is None else exported.call
     return jax.jit(function).lower(*arguments).compile()

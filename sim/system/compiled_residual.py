@@ -119,6 +119,31 @@ def _class_fingerprint(kind: type) -> tuple:
     return tuple(names), digest.hexdigest()
 
 
+def component_fingerprints(structure) -> tuple:
+    """``_class_fingerprint`` of the structure and of every dataclass component in it (the blade component, the
+    hub's root flap ...), depth first: part of the key of a compiled program, so that a component defined outside
+    ``sim`` (a new hub type or blade model in the user's own module) is never served an exported program traced from
+    an earlier version of its source. A digest None (a class without a source file) means: keep nothing on disk."""
+    found = []
+
+    def visit(value):
+        if is_dataclass(value) and not isinstance(value, type):
+            found.append(_class_fingerprint(type(value)))
+            for item in fields(value):
+                visit(getattr(value, item.name))
+        elif isinstance(value, (tuple, list)):
+            for item in value:
+                visit(item)
+
+    visit(structure)
+    return tuple(found)
+
+
+def persistent(fingerprints) -> bool:
+    """True where every class of ``fingerprints`` (``_class_fingerprint`` pairs) has a source digest."""
+    return all(digest is not None for _, digest in fingerprints)
+
+
 def unpacked_data(layout, vector):
     """The pytree of ``PackedData`` from its vector (static slices: free in compiled code)."""
     treedef, shapes = layout
@@ -146,7 +171,8 @@ class CompiledResidual:
         self._residual = functools.partial(residual, structure)
         self._batch_sizes = None if batch_sizes is None else tuple(sorted(batch_sizes))
         self._differentiate = jax.jacrev if reverse_mode else jax.jacfwd
-        self._identity = (residual.__module__, residual.__qualname__, repr(structure), reverse_mode)
+        self._components = component_fingerprints(structure)
+        self._identity = (residual.__module__, residual.__qualname__, repr(structure), self._components, reverse_mode)
         self._name = residual_name(residual, structure)
         self._executables: dict[tuple, object] = {}
         self.compile_seconds = 0.0
@@ -170,7 +196,7 @@ class CompiledResidual:
             start = time.perf_counter()
             identity = self._identity + (kind, str(layout[0]), layout[1], packed.classes,
                                          tuple(a.shape for a in arguments))
-            if all(digest is not None for _, digest in packed.classes):
+            if persistent(packed.classes) and persistent(self._components):
                 exported, traced = traced_function(function, identity, (packed.vector,) + tuple(arguments),
                                                    ("the " if kind == "residual" else "the Jacobians of the ")
                                                    + f"{self._name} for batches of {len(arguments[0])}")

@@ -194,3 +194,47 @@ def test_a_residual_compiled_for_few_batch_sizes_pads_and_chunks_without_changin
     assert _row_scaled_difference(batched, single) < 1e-13
     sizes = {key[-1][0] for key in model._compiled._executables if key[0] == "residual"}
     assert sizes <= set(COMPILED_BATCH_SIZES) and {8, 16} <= sizes
+
+
+_COMPONENT_SOURCE = '''
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class UserRootFlap:
+    """A hub component defined outside sim, as a user's new hub type would be."""
+
+    index: int
+
+    def motion(self, flap_map, q_jet, azimuth):
+        return {body}
+'''
+
+
+def test_a_component_defined_outside_sim_keys_the_compiled_code_by_its_source(tmp_path, monkeypatch):
+    """The key of a compiled program holds the source of every dataclass component of the structure
+    (``component_fingerprints``): the same source gives the same key, an edited component (same name, same repr)
+    another one, so an exported program traced from the old source is never loaded for the new; a component without
+    a source file keeps nothing on disk (``persistent``)."""
+    import importlib
+    import sys
+    from dataclasses import make_dataclass
+
+    from sim.system.compiled_residual import component_fingerprints, persistent
+
+    module_path = tmp_path / "user_hub_component.py"
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module_path.write_text(_COMPONENT_SOURCE.format(body="0.0"))
+    module = importlib.import_module("user_hub_component")
+    baseline_structure = build_model(load_config().parameters, "rigid").evaluation.structure
+    first = replace(baseline_structure, root_flap=module.UserRootFlap(3))
+    same = replace(baseline_structure, root_flap=module.UserRootFlap(3))
+    assert component_fingerprints(first) == component_fingerprints(same) and persistent(component_fingerprints(first))
+    module_path.write_text(_COMPONENT_SOURCE.format(body="10.0"))  # another size: no stale bytecode on reload
+    edited_module = importlib.reload(module)
+    edited = replace(baseline_structure, root_flap=edited_module.UserRootFlap(3))
+    assert repr(edited) == repr(first)
+    assert component_fingerprints(edited) != component_fingerprints(first)
+    sys.modules.pop("user_hub_component", None)
+    interactive = make_dataclass("InteractiveRootFlap", [("index", int)], frozen=True)
+    assert not persistent(component_fingerprints(replace(baseline_structure, root_flap=interactive(3))))
