@@ -31,6 +31,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 CHILD = r'''
 import json, statistics, sys, time
+# the measured tree only (PYTHONPATH): without the editable install's finder, which would serve a module of this
+# checkout where the tree lacks it
+sys.meta_path[:] = [finder for finder in sys.meta_path
+                    if not str(getattr(finder, "__module__", "")).startswith("__editable__")]
 from sim.config import load_config
 try:  # sim/ in folders by discipline
     from sim.system.models import build_model
