@@ -3,7 +3,7 @@
     python bench/bench_point_floor.py [--model rigid|elastic] [--inflow 1.2] [--repeats 41]
 
 Run single-threaded (the script sets OPENBLAS_NUM_THREADS=1 and XLA's single-thread flags before importing NumPy
-and JAX). Prints medians of ``--repeats`` calls, after two unmeasured ones:
+and JAX). Prints medians of ``--repeats`` calls, after one unmeasured one:
   1. the point (``sim.solvers.stability.analyze_point``) and its parts: trim, linearisation (the Jacobians at the
      azimuth samples of one blade passage), labels, the Floquet solve (monodromy and periodic eigenvectors);
   2. the compiled residual per call at batches of 1 to 256 states, next to a trivial compiled function of the same
@@ -23,22 +23,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
 
-import statistics  # noqa: E402
-import time  # noqa: E402
-
 import numpy as np  # noqa: E402
-
-
-def median_time(function, repeats: int) -> float:
-    """Median wall time [s] of ``repeats`` calls after two unmeasured ones."""
-    function()
-    function()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+from bench_floquet import median_time  # noqa: E402  (bench/ is the script's directory: one timing rule)
 
 
 def main() -> None:
