@@ -214,13 +214,7 @@ def _chunk_program(residual, structure, layout, data_classes: tuple, reverse_mod
     import jax
     import jax.numpy as jnp
 
-    from sim.system.compiled_residual import (
-        component_fingerprints,
-        persistent,
-        residual_name,
-        traced_function,
-        unpacked_data,
-    )
+    from sim.system.compiled_residual import compiled_program, residual_name, unpacked_data
 
     differentiate = jax.jacrev if reverse_mode else jax.jacfwd
 
@@ -323,13 +317,8 @@ def _chunk_program(residual, structure, layout, data_classes: tuple, reverse_mod
                  + (jax.ShapeDtypeStruct((periods,), jnp.bool_),),
                  jax.ShapeDtypeStruct((chunk_steps,), jnp.float64), jax.ShapeDtypeStruct((chunk_steps,), jnp.float64),
                  jax.ShapeDtypeStruct((chunk_steps,), jnp.int64))
-    # the source of every class the program was traced from (components and data defined outside sim too)
-    classes = component_fingerprints(structure) + tuple(data_classes)
     identity = ("generalized-alpha chunk", residual.__module__, residual.__qualname__, repr(structure),
-                str(layout[0]), layout[1], classes, bool(reverse_mode), n, periods, chunk_steps)
-    exported = None
-    if persistent(classes):
-        exported, _ = traced_function(chunk, identity, arguments,
-                                      f"the time march of the {residual_name(residual, structure)} ({n} coordinates)")
-    function = chunk if exported is None else exported.call
-    return jax.jit(function).lower(*arguments).compile()
+                str(layout[0]), layout[1], bool(reverse_mode), n, periods, chunk_steps)
+    return compiled_program(chunk, identity, arguments,
+                            f"the time march of the {residual_name(residual, structure)} ({n} coordinates)",
+                            structure, data_classes)

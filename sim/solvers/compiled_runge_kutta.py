@@ -139,13 +139,7 @@ def _chunk_program(residual, structure, layout, data_classes: tuple, dimension: 
     import jax.numpy as jnp
     import jax.scipy.linalg
 
-    from sim.system.compiled_residual import (
-        component_fingerprints,
-        persistent,
-        residual_name,
-        traced_function,
-        unpacked_data,
-    )
+    from sim.system.compiled_residual import compiled_program, residual_name, unpacked_data
 
     def chunk(vector, constants, forcing_direction, carry, midpoints, ends, forces):
         data = unpacked_data(layout, vector)
@@ -190,13 +184,8 @@ def _chunk_program(residual, structure, layout, data_classes: tuple, dimension: 
     times = jax.ShapeDtypeStruct((chunk_steps,), jnp.float64)
     arguments = (vector_shape, jax.ShapeDtypeStruct((1,), jnp.float64), state, (state,) * 3, times, times,
                  jax.ShapeDtypeStruct((chunk_steps, 2), jnp.float64))
-    # the source of every class the program was traced from (components and data defined outside sim too)
-    classes = component_fingerprints(structure) + tuple(data_classes)
     identity = ("runge-kutta-4 chunk", residual.__module__, residual.__qualname__, repr(structure), str(layout[0]),
-                layout[1], classes, n, chunk_steps)
-    exported = None
-    if persistent(classes):
-        exported, _ = traced_function(chunk, identity, arguments, f"the RK4 time march of the "
-                                      f"{residual_name(residual, structure)} ({n} coordinates)")
-    function = chunk if exported is None else exported.call
-    return jax.jit(function).lower(*arguments).compile()
+                layout[1], n, chunk_steps)
+    return compiled_program(chunk, identity, arguments,
+                            f"the RK4 time march of the {residual_name(residual, structure)} ({n} coordinates)",
+                            structure, data_classes)

@@ -144,6 +144,18 @@ def persistent(fingerprints) -> bool:
     return all(digest is not None for _, digest in fingerprints)
 
 
+def compiled_program(function, identity: tuple, arguments, description: str, structure, data_classes: tuple):
+    """``function`` compiled by XLA for ``arguments`` (shapes), its traced form kept on disk (``traced_function``)
+    under ``identity`` plus the fingerprints of every class it was traced from (the structure's components,
+    ``component_fingerprints``, and the data's, ``PackedData.classes``); traced in this process only where one of
+    them has no source file (``persistent``)."""
+    classes = component_fingerprints(structure) + tuple(data_classes)
+    exported = None
+    if persistent(classes):
+        exported, _ = traced_function(function, identity + (classes,), arguments, description)
+    return jax.jit(function if exported is None else exported.call).lower(*arguments).compile()
+
+
 def unpacked_data(layout, vector):
     """The pytree of ``PackedData`` from its vector (static slices: free in compiled code)."""
     treedef, shapes = layout
