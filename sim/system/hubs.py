@@ -256,9 +256,12 @@ class GimballedHub:
         return (Dof("gimbal_cosine", r"$\beta_{1c}$", "rad", DofKind.GIMBAL),
                 Dof("gimbal_sine", r"$\beta_{1s}$", "rad", DofKind.GIMBAL))
 
+    def _tilt_indices(self, layout: DofLayout) -> list[int]:
+        """Layout indices of beta_1c and beta_1s."""
+        return [layout.index(dof.name) for dof in self.coordinates()]
+
     def root_flap(self, layout: DofLayout) -> RootFlap:
-        return GimbalRootFlap(layout.index("gimbal_cosine"), layout.index("gimbal_sine"),
-                              layout.index("rotor_azimuth"))
+        return GimbalRootFlap(*self._tilt_indices(layout), layout.index("rotor_azimuth"))
 
     def root_flap_map(self, layout: DofLayout) -> np.ndarray:
         return np.zeros((self.blade_count, layout.count))
@@ -267,18 +270,17 @@ class GimballedHub:
         """sum_m (beta_1c cos psi_m + beta_1s sin psi_m)^2 = (N_b / 2)(beta_1c^2 + beta_1s^2) for N_b >= 3 blades at
         equal spacing, at every azimuth."""
         gram = np.zeros((layout.count, layout.count))
-        for name in ("gimbal_cosine", "gimbal_sine"):
-            gram[layout.index(name), layout.index(name)] = 0.5 * self.blade_count
+        tilt = self._tilt_indices(layout)
+        gram[tilt, tilt] = 0.5 * self.blade_count
         return gram
 
     def springs(self, layout: DofLayout, blade_flap_inertia: float) -> HubSprings:
         n = layout.count
         spring = gimbal_spring(self.rotor, blade_flap_inertia)
         stiffness, damping = np.zeros((n, n)), np.zeros((n, n))
-        for name in ("gimbal_cosine", "gimbal_sine"):
-            i = layout.index(name)
-            stiffness[i, i] = spring.stiffness
-            damping[i, i] = spring.damping
+        tilt = self._tilt_indices(layout)
+        stiffness[tilt, tilt] = spring.stiffness
+        damping[tilt, tilt] = spring.damping
         return HubSprings(stiffness, damping)
 
 

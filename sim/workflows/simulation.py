@@ -14,10 +14,9 @@ cleanly at an amplitude limit and says why; Ctrl-C returns what was computed.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time as clock
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Callable
 
@@ -491,8 +490,8 @@ def simulate(
     )
     march_seconds = clock.perf_counter() - march_start
     # the residual's compiling during the march (batch sizes first used by the start or a Python stepper's Jacobians)
-    counters = dataclasses.replace(history.counters, compile_seconds=history.counters.compile_seconds
-                                   + model.evaluation.compiled.compile_seconds - residual_compiling)
+    counters = replace(history.counters, compile_seconds=history.counters.compile_seconds
+                       + model.evaluation.compiled.compile_seconds - residual_compiling)
     last = float(history.time[-1])
     final_events = []
     if history.stop_reason is StopReason.STOP_CONDITION:
