@@ -1,8 +1,8 @@
 """The residual compiled by XLA (JAX on the CPU) and its exact Jacobians.
 
     R(t, q, qdot, qddot)                      the same source as the NumPy evaluation (``sim.system.jets.namespace``),
-    K = dR/dq,  C = dR/dqdot,  M = dR/dqddot  forward-mode automatic differentiation (``jax.jacfwd``): exact to
-                                              rounding, no step to choose.
+    K = dR/dq,  C = dR/dqdot,  M = dR/dqddot  automatic differentiation (``jax.jacrev`` or ``jax.jacfwd``, state
+                                              by state in a compiled loop): exact to rounding, no step to choose.
 
 A residual function ``residual(structure, data, t, q, qd, qdd)`` is compiled once per ``structure`` (hashable: the
 layout and the options the code branches on) and batch size; ``data`` (a pytree of arrays: every number the residual
@@ -178,8 +178,9 @@ class CompiledResidual:
         """``batch_sizes``: the batch sizes compiled (a batch is padded to the next one, a larger batch is evaluated
         in chunks of the largest); None: every power of two. A residual that is slow to compile names a few.
         ``reverse_mode``: the Jacobians by reverse-mode differentiation (n output cotangents) instead of forward
-        mode (3 n input tangents): the cheaper where the residual holds large contractions (the elastic blade's
-        modal integrals: 1.6 against 3.3 ms per state, measured)."""
+        mode (3 n input tangents). Measured per state, one thread, the states mapped one after the other: the
+        elastic blade (modal integrals, large contractions) 0.55 against 1.5 ms, the rigid blade 0.17 against
+        0.23 ms; the march's single-state Jacobians run at the same rate either way."""
         self._residual = functools.partial(residual, structure)
         self._batch_sizes = None if batch_sizes is None else tuple(sorted(batch_sizes))
         self._differentiate = jax.jacrev if reverse_mode else jax.jacfwd
@@ -203,8 +204,8 @@ class CompiledResidual:
             def single(vector, t, q, qd, qdd):
                 return evaluate(vector, t[None], q[None], qd[None], qdd[None])[0]
 
-            function = evaluate if kind == "residual" else jax.vmap(self._differentiate(single, argnums=(2, 3, 4)),
-                                                                    in_axes=(None, 0, 0, 0, 0))
+            function = evaluate if kind == "residual" else _state_by_state(
+                self._differentiate(single, argnums=(2, 3, 4)))
             start = time.perf_counter()
             identity = self._identity + (kind, str(layout[0]), layout[1], packed.classes,
                                          tuple(a.shape for a in arguments))
@@ -256,6 +257,18 @@ class CompiledResidual:
         stiffness, damping, mass = self._executable("jacobians", packed, arguments)(packed.vector, *arguments)
         count = len(t)
         return np.asarray(stiffness)[:count], np.asarray(damping)[:count], np.asarray(mass)[:count]
+
+
+def _state_by_state(jacobian):
+    """The per-state ``jacobian(vector, t, q, qd, qdd)`` over a batch, one state after the other in a compiled loop
+    (``jax.lax.map``). Vectorised (``jax.vmap``), the 3 n tangents (or n cotangents) of every state are live at once
+    and the working set outgrows the cache: measured on the rigid-blade model (11 coordinates, one thread), 8 states
+    take 1.0 ms in the loop against 1.8 ms vectorised in reverse mode and 4.0 ms vectorised in forward mode."""
+
+    def over_states(vector, t, q, qd, qdd):
+        return jax.lax.map(lambda row: jacobian(vector, *row), (t, q, qd, qdd))
+
+    return over_states
 
 
 def traced_function(function, identity: tuple, arguments, description: str):

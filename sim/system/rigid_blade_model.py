@@ -287,7 +287,7 @@ class RigidBladeModel:
     def evaluation(self) -> ModelEvaluation:
         """The residual as a pure function of its structure and data, compiled, with its Jacobians (what a compiled
         solver marches)."""
-        return ModelEvaluation(system_residual, self._structure, self._residual_data)
+        return ModelEvaluation(system_residual, self._structure, self._residual_data, reverse_mode=True)
 
     @property
     def _compiled(self):

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim.system.compiled_residual import compiled_residual, padded_batch
+from sim.system.compiled_residual import padded_batch
 from sim.config import load_config
 from sim.system.finite_differences import difference_jacobians
 from sim.system.models import build_model
@@ -122,7 +122,7 @@ def test_another_operating_point_and_parameter_set_reuse_the_compiled_code(param
     model = build_model(parameters, "rigid").with_operating_point(OPERATING_POINT)
     t, q, qd, qdd = random_states(model, seed=5, count=2)
     first = model.residual(t, q, qd, qdd)
-    compiled = compiled_residual(system_residual, model.residual_structure)
+    compiled = model.evaluation.compiled
     before = compiled.compilations
     other = model.with_operating_point(OperatingPoint(0.6, 0.3, 0.1))
     heavier = model.with_parameters(replace(parameters, pylon=replace(parameters.pylon,
