@@ -106,6 +106,7 @@ properties, so the integrals of piecewise polynomial integrands are exact: with 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, fields
 
@@ -196,6 +197,16 @@ def shape_functions(local_coordinate: np.ndarray, length: np.ndarray) -> Element
     )
 
 
+@functools.lru_cache(maxsize=None)
+def _gauss_legendre(point_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1] (read-only; computed once per count: an eigenvalue problem
+    that the blade's modal basis would otherwise solve a few dozen times per rebuild)."""
+    nodes, weights = np.polynomial.legendre.leggauss(point_count)
+    nodes.setflags(write=False)
+    weights.setflags(write=False)
+    return nodes, weights
+
+
 def gauss_legendre_on_interval(start: np.ndarray, end: np.ndarray, point_count: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Legendre points and weights on [start, end] (arrays broadcast): shapes start.shape + (point_count,).
 
@@ -203,7 +214,7 @@ def gauss_legendre_on_interval(start: np.ndarray, end: np.ndarray, point_count: 
     """
     if point_count < 1:
         raise BeamModelError(f"quadrature needs at least one point per interval, got {point_count}")
-    nodes, weights = np.polynomial.legendre.leggauss(point_count)
+    nodes, weights = _gauss_legendre(point_count)
     start = np.asarray(start, float)[..., None]
     end = np.asarray(end, float)[..., None]
     half = 0.5 * (end - start)
