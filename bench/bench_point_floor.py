@@ -9,7 +9,8 @@ and JAX). Prints medians of ``--repeats`` calls, after one unmeasured one:
   2. the compiled residual per call at batches of 1 to 256 states, next to a trivial compiled function of the same
      arguments (the dispatch cost): a call of a few states costs what one costs, so a batch over inflow ratios would
      make the trim's calls nearly free;
-  3. the exact Jacobians per state at batches of 1 and 8 (compute-bound: their cost grows with the batch);
+  3. the exact Jacobians per state at batches of 1 and 8 (state by state in one compiled loop: a batch shares the
+     call's fixed cost, the states' work adds up);
   4. the Floquet solve against the matrix products it needs: its steps, and the time of as many batched
      (2n x 2n) products as the sixth-order Magnus steps' exponentials take, at the measured single-thread rate.
 """
