@@ -9,14 +9,14 @@ layout and the options the code branches on) and batch size; ``data`` (a pytree 
 reads) is an argument, so another operating point or parameter set reuses the compiled code. Batch sizes are padded
 to powers of two, so that a sweep, a linearisation and a time march compile a handful of shapes.
 
-Compilation costs up to a second per shape, most of it tracing the Python source (measured, rigid model: residual
-0.2-0.3 s to trace and lower, 0.04-0.08 s to compile or load; its Jacobians 1.0 s and 0.2 s); it is timed and counted
-separately from the evaluations (``compile_seconds``, ``compilations``, ``traced``). Both stages are kept on disk
-(directory ``$WHIRLFLUTTER_JAX_CACHE``, or ``$XDG_CACHE_HOME/whirlflutter/jax``, default
-``~/.cache/whirlflutter/jax``): the traced function in JAX's export format (``exported``, keyed by a hash of the
-source, so changed code is traced again) and the XLA code in JAX's persistent compilation cache, so that a second
-process loads both (the Jacobians: 0.3 s instead of 1.3 s). JAX computes in double precision here (``jax_enable_x64``, set when
-this module is imported: the residual's balance of large inertial and aerodynamic terms needs float64).
+Compilation costs seconds per shape (measured, rigid model, a fresh process: the residual of one state 1.4 s to
+trace and compile with JAX's start-up, its reverse-mode Jacobians 5.7 s); it is timed and counted separately from the
+evaluations (``compile_seconds``, ``compilations``, ``traced``). Both stages are kept on disk (directory
+``$WHIRLFLUTTER_JAX_CACHE``, or ``$XDG_CACHE_HOME/whirlflutter/jax``, default ``~/.cache/whirlflutter/jax``): the
+traced function in JAX's export format (``exported``, keyed by a hash of the source, so changed code is traced again)
+and the XLA code in JAX's persistent compilation cache, so that a second process loads both (0.15 s and 0.4 s).
+JAX computes in double precision here (``jax_enable_x64``, set when this module is imported: the residual's balance
+of large inertial and aerodynamic terms needs float64).
 """
 
 from __future__ import annotations
