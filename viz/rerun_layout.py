@@ -75,7 +75,7 @@ class SignalGroup:
 
 WING_TIP_TRANSLATIONS = SignalGroup("wing_tip_translations", "Wing tip translations", "Wing tip")
 WING_TIP_ROTATIONS = SignalGroup("wing_tip_rotations", "Wing tip rotations", "Wing tip")
-ROTOR_FLAP = SignalGroup("rotor_flap", "Rotor teeter and coning", "Teeter, coning")
+ROTOR_FLAP = SignalGroup("rotor_flap", "Rotor hub flap (teeter, gimbal tilt) and coning", "Hub flap, coning")
 BLADE_ANGLES = SignalGroup("blade_angles", "Blade flap and lag angles", "Blade angles")
 BLADE_DEFLECTIONS = SignalGroup("blade_deflections", "Blade tip deflections", "Blade tips")
 BLADE_TORSION = SignalGroup("blade_torsion", "Blade tip torsion", "Blade torsion")
@@ -98,7 +98,7 @@ def signal_group(spec: SignalSpec) -> SignalGroup:
     """The group of a signal (first matching rule wins).
 
     ``wing_tip/*`` in metres -> wing tip translations, otherwise wing tip rotations; ``rotor/teeter``, ``rotor/coning``,
-    ``rotor/gimbal_*`` (a gimballed hub's tilt) -> rotor teeter and coning; ``rotor/azimuth*`` -> rotor azimuth;
+    ``rotor/gimbal_*`` (a gimballed hub's tilt) -> rotor hub flap and coning; ``rotor/azimuth*`` -> rotor azimuth;
     ``rotor/collective`` -> collective; ``flight/inflow_ratio`` -> inflow ratio; ``excitation/*`` -> wing-tip
     excitation; ``blade_<n>/*`` whose name holds ``torsion`` -> blade tip torsion, other ``blade_<n>/*`` in metres ->
     blade tip deflections, in radians -> blade flap and lag angles (rigid blades); everything else -> other signals.

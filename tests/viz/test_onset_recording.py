@@ -118,7 +118,7 @@ def test_the_default_blueprint_follows_the_cursor_and_has_no_empty_view(ramp_run
     views = {entry["ViewBlueprint:display_name"][0]: entry for entry in entries.values()
              if "ViewBlueprint:display_name" in entry}
     follow = [name for name in views if name.endswith("last 4 rev")]
-    assert sorted(follow) == ["Teeter, coning [rad], last 4 rev", "Wing tip [m], last 4 rev",
+    assert sorted(follow) == ["Hub flap, coning [rad], last 4 rev", "Wing tip [m], last 4 rev",
                               "Wing tip [rad], last 4 rev"]
     ranges = [entry["VisibleTimeRanges:ranges"] for path_, entry in entries.items()
               if "VisibleTimeRanges:ranges" in entry]

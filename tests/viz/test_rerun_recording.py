@@ -116,8 +116,8 @@ def test_signal_views_and_deflection_scale_are_in_the_default_blueprint(
             origins.update(origin for row in batch.column("ViewBlueprint:space_origin").to_pylist() for origin in row)
     assert names == {
         "Whirl: wing and pylon deflections x10, blades x2",
-        "Wing tip [m], last 4 rev", "Wing tip [rad], last 4 rev", "Teeter, coning [rad], last 4 rev",
-        "Wing tip translations [m]", "Wing tip rotations [rad]", "Rotor teeter and coning [rad]",
+        "Wing tip [m], last 4 rev", "Wing tip [rad], last 4 rev", "Hub flap, coning [rad], last 4 rev",
+        "Wing tip translations [m]", "Wing tip rotations [rad]", "Rotor hub flap (teeter, gimbal tilt) and coning [rad]",
         "Blade tip deflections [m]", "Blade tip torsion [rad]", "Rotor azimuth [rad]", "Collective pitch [rad]",
         "Inflow ratio [1]", "Events", "Config TOML", "Scene note",
     }
