@@ -107,7 +107,7 @@ def load_config(path: str | Path | None = None, overrides: dict | None = None) -
     if path is None:
         return _load(None, None, Path.cwd(), overrides)
     path = Path(path)
-    return _load(_read_file(path), str(path), path.resolve().parent, overrides)
+    return _load(_read_file(path), str(path), path.resolve().parent, overrides, default_name=path.stem)
 
 
 def load_config_text(text: str, source: str, overrides: dict | None = None) -> LoadedConfig:
@@ -116,7 +116,11 @@ def load_config_text(text: str, source: str, overrides: dict | None = None) -> L
     return _load(_parse_text(text, source), source, Path.cwd(), overrides)
 
 
-def _load(user: dict | None, source_user: str | None, user_directory: Path, overrides: dict | None) -> LoadedConfig:
+def _load(user: dict | None, source_user: str | None, user_directory: Path, overrides: dict | None, *,
+          default_name: str | None = None) -> LoadedConfig:
+    """The merged configuration; its name is the last ``name`` set (base, user file), except that a user file
+    without one is named ``default_name`` (its file name without the suffix): a configuration that changes the
+    baseline is not shown under the baseline's name."""
     if user is not None:
         unknown = set(user) - _TOP_LEVEL_KEYS
         if unknown:
@@ -149,6 +153,8 @@ def _load(user: dict | None, source_user: str | None, user_directory: Path, over
             raise ConfigError(f"{source}: unit_system must be \"SI\" or \"explicit\", not {unit_system!r}")
         if "name" in raw:
             name = raw["name"]
+        elif raw is user and default_name is not None:
+            name = default_name
         for group, values in raw.items():
             if group in ("name", "base", "unit_system"):
                 continue

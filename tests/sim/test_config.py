@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sim.structure.beam_element import ControlPitch
-from sim.config import load_config
+from sim.config import load_config, load_config_text
 from sim.structure.blade_fe_sampling import blade_beam
 from sim.system.elastic_blade_model import ElasticBladeModel
 from sim.errors import ConfigError
@@ -60,6 +60,20 @@ def test_user_file_overrides_a_subset(tmp_path):
     p = load_config(path).parameters
     assert p.wing.torsion_stiffness_factor == 0.8 and p.wing.semispan == 5.0
     assert p.rotor.lock_number == 3.83  # untouched
+
+
+def test_a_user_file_is_named_by_its_own_name_or_its_file_name(tmp_path):
+    """A file that changes the baseline is shown under its ``name``, or without one under its file name, never under
+    the baseline's (``xv15-two-blade``); the merged TOML keeps that name, so a reloaded result says the same."""
+    unnamed = tmp_path / "soft-wing.toml"
+    unnamed.write_text("[wing]\ntorsion_stiffness_factor = 0.8\n")
+    loaded = load_config(unnamed)
+    assert loaded.parameters.name == "soft-wing"
+    assert load_config_text(loaded.merged_toml, "<merged>").parameters.name == "soft-wing"
+    named = tmp_path / "other.toml"
+    named.write_text('name = "my rotor"\n[wing]\ntorsion_stiffness_factor = 0.8\n')
+    assert load_config(named).parameters.name == "my rotor"
+    assert load_config().parameters.name == "xv15-two-blade"
 
 
 def test_si_unit_system_allows_bare_numbers(tmp_path):
