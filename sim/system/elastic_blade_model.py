@@ -84,6 +84,7 @@ beta1; first lag mode: zeta0, zeta1; the higher modes: eta0, eta1).
 
 from __future__ import annotations
 
+import copy
 import functools
 from dataclasses import replace
 
@@ -289,23 +290,7 @@ class ElasticBladeModel:
                                   wing_element_count, self.aerodynamic_theory)
         self._shared = _shared
         self._basis = _basis if _basis is not None else _shared.basis_at(operating_point.collective)
-        speed = parameters.flight_speed(operating_point.inflow_ratio)
-        self.flight_speed = speed
-        linear = with_wing_airloads(_shared.structure, parameters, _shared.wing, _shared.wing_elements,
-                                    _shared.aerodynamics, speed, vacuum)
-        stiffness, damping, mass, load = linear
         basis = self._basis
-        self._coupling_pitch = basis.coupling_pitch_at(operating_point.collective)
-        modal_damping = np.diag(2.0 * blade_damping_ratio * basis.frequency)
-        for block in _shared.mode_indices:
-            stiffness[np.ix_(block, block)] = basis.stiffness_at(operating_point.collective)
-            load[block] = basis.load_at(operating_point.collective)
-            damping[np.ix_(block, block)] = modal_damping
-            mass[np.ix_(block, block)] = basis.torsion_mass
-        self.linear_stiffness = stiffness
-        self.linear_load = load  # steady propeller moment of the blade modes
-        self.linear_damping = damping
-        self.linear_mass = mass  # wing structure and the section torsional inertia of the blade modes
         quadrature = _shared.quadrature
         self._structure = SystemResidualStructure(
             _shared.layout_indices, self.blade_count,
@@ -338,7 +323,7 @@ class ElasticBladeModel:
             coupling_lag_curvature=basis.coupling_lag_curvature,
             coupling_flap_curvature=basis.coupling_flap_curvature,
             coupling_torsion=basis.coupling_torsion,
-            coupling_pitch=self._coupling_pitch,
+            coupling_pitch=None,  # the pitch terms follow the collective: _apply_operating_point
             coupling_weight=quadrature.coupling_weight,
             coupling_flap_stiffness=quadrature.coupling_flap_stiffness,
             coupling_lag_stiffness=quadrature.coupling_lag_stiffness,
@@ -346,7 +331,7 @@ class ElasticBladeModel:
             point_mass=_shared.point_mass,
             point_mass_centre_offset=_shared.point_mass_centre_offset,
             point_outboard=quadrature.point_outboard,
-            point_pitch=quadrature.point_pitch(operating_point.collective),
+            point_pitch=None,
             point_tension_moment=quadrature.point_tension_moment,
             point_lag=basis.point_lag,
             point_flap=basis.point_flap,
@@ -357,8 +342,37 @@ class ElasticBladeModel:
             point_flap_curvature=basis.point_flap_curvature,
             point_foreshortening=basis.foreshortening,
         )
+        self._apply_operating_point(operating_point)
+
+    def _apply_operating_point(self, operating_point: OperatingPoint) -> None:
+        """Set what follows the operating point in these blade modes: the flight speed (wing airloads), the modal
+        stiffness and steady load of the collective (``BladeModalBasis.stiffness_at``, ``load_at``), the pitch of the
+        blade's principal axes at its quadrature points, and the residual's data. The modes, the structure and the
+        other blade data are the same at every operating point."""
+        parameters, _shared, basis = self.parameters, self._shared, self._basis
+        self.operating_point = operating_point
+        speed = parameters.flight_speed(operating_point.inflow_ratio)
+        self.flight_speed = speed
+        linear = with_wing_airloads(_shared.structure, parameters, _shared.wing, _shared.wing_elements,
+                                    _shared.aerodynamics, speed, self.vacuum)
+        stiffness, damping, mass, load = linear
+        modal_damping = np.diag(2.0 * self.blade_damping_ratio * basis.frequency)
+        for block in _shared.mode_indices:
+            stiffness[np.ix_(block, block)] = basis.stiffness_at(operating_point.collective)
+            load[block] = basis.load_at(operating_point.collective)
+            damping[np.ix_(block, block)] = modal_damping
+            mass[np.ix_(block, block)] = basis.torsion_mass
+        self.linear_stiffness = stiffness
+        self.linear_load = load  # steady propeller moment of the blade modes
+        self.linear_damping = damping
+        self.linear_mass = mass  # wing structure and the section torsional inertia of the blade modes
+        self._coupling_pitch = basis.coupling_pitch_at(operating_point.collective)
+        self._blade_data = self._blade_data._replace(
+            coupling_pitch=self._coupling_pitch,
+            point_pitch=_shared.quadrature.point_pitch(operating_point.collective))
         self._residual_data = system_residual_data(parameters, operating_point, _shared.flap_map,
-                                                   _shared.aerodynamics, linear, self._blade_data, vacuum=vacuum)
+                                                   _shared.aerodynamics, linear, self._blade_data, vacuum=self.vacuum)
+        self.__dict__.pop("evaluation", None)  # the compiled residual's data follow the operating point
 
     # ------------------------------------------------------------------------------------------------ contract
     @property
@@ -439,12 +453,9 @@ class ElasticBladeModel:
         basis) and the modal structural stiffness follows the new collective (``BladeModalBasis.stiffness_at``), so a
         state keeps its meaning when the collective changes (inflow ramps, trim iterations). New modes come only from
         a new model or from ``about_trim_deflection``."""
-        basis = self._basis
-        return ElasticBladeModel(self.parameters, operating_point, vacuum=self.vacuum, mode_count=self.mode_count,
-                                 blade_damping_ratio=self._blade_damping_ratio_argument,
-                                 modes_about_trim_deflection=self.modes_about_trim_deflection,
-                                 wing_element_count=self.wing_element_count, aerodynamic_theory=self.aerodynamic_theory,
-                                 _shared=self._shared, _basis=basis)
+        model = copy.copy(self)
+        model._apply_operating_point(operating_point)
+        return model
 
     def with_parameters(self, parameters: SystemParameters) -> "ElasticBladeModel":
         """The system with other parameters (a what-if change mid-run) in the same coordinates: the blade modes of

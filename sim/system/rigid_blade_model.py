@@ -23,6 +23,7 @@ springs, the operating point) and holds the model's contract (``sim.system.model
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 from dataclasses import dataclass, replace
@@ -138,6 +139,28 @@ class RigidBladeModel:
         if _shared is None:
             _shared = _SharedData.build(parameters, self.layout, wing_element_count, self.aerodynamic_theory)
         self._shared = _shared
+        props = _shared.properties
+        self._structure = SystemResidualStructure(_shared.layout_indices, self.blade_count,
+                                                  RigidBlades(tuple(int(i) for i in _shared.lag_indices)),
+                                                  self.hub.root_flap(self.layout))
+        self._blade_data = RigidBladeData(
+            hinge_offset=parameters.rigid_blade.hinge_offset,
+            blade_mass=props.blade_mass,
+            blade_first_moment=props.blade_first_moment,
+            blade_second_moment=props.blade_second_moment,
+            station_span=props.station_span,
+            station_weight=props.station_weight,
+            station_twist=props.station_twist,
+            own_flap_map=_shared.own_flap_map,
+            own_pitch_flap_map=_shared.own_pitch_flap_map,
+        )
+        self._apply_operating_point(operating_point)
+
+    def _apply_operating_point(self, operating_point: OperatingPoint) -> None:
+        """Set what follows the operating point: the flight speed (wing airloads), the lag frequency of the
+        collective (its table) and the residual's data. Everything else is the same at every operating point."""
+        parameters, rotor, _shared = self.parameters, self.parameters.rotor, self._shared
+        self.operating_point = operating_point
         speed = parameters.flight_speed(operating_point.inflow_ratio)
         self.flight_speed = speed
         props = _shared.properties
@@ -152,32 +175,19 @@ class RigidBladeModel:
         lag_stiffness = (nu_lag**2 - centrifugal) * props.blade_second_moment * omega**2
         lag_damping = 2.0 * parameters.rigid_blade.lag_damping_ratio * nu_lag * omega * props.blade_second_moment
         linear = with_wing_airloads(_shared.structure, parameters, _shared.wing, _shared.wing_elements,
-                                    _shared.aerodynamics, speed, vacuum)
+                                    _shared.aerodynamics, speed, self.vacuum)
         stiffness, damping = linear.stiffness, linear.damping
-        for i in self.layout.indices(DofKind.BLADE_LAG):
+        for i in _shared.lag_indices:
             stiffness[i, i] += lag_stiffness
             damping[i, i] += lag_damping
         self.linear_stiffness = stiffness
         self.linear_damping = damping
         self.linear_mass = linear.mass  # the wing structure
         self.linear_load = linear.load
-        self._structure = SystemResidualStructure(_shared.layout_indices, self.blade_count,
-                                                  RigidBlades(tuple(int(i) for i in _shared.lag_indices)),
-                                                  self.hub.root_flap(self.layout))
         self._residual_data = system_residual_data(
             parameters, operating_point, _shared.hub_flap_map, _shared.aerodynamics,
-            linear._replace(stiffness=stiffness, damping=damping),
-            RigidBladeData(
-                hinge_offset=parameters.rigid_blade.hinge_offset,
-                blade_mass=props.blade_mass,
-                blade_first_moment=props.blade_first_moment,
-                blade_second_moment=props.blade_second_moment,
-                station_span=props.station_span,
-                station_weight=props.station_weight,
-                station_twist=props.station_twist,
-                own_flap_map=_shared.own_flap_map,
-                own_pitch_flap_map=_shared.own_pitch_flap_map,
-            ), vacuum=vacuum)
+            linear._replace(stiffness=stiffness, damping=damping), self._blade_data, vacuum=self.vacuum)
+        self.__dict__.pop("evaluation", None)  # the compiled residual's data follow the operating point
 
     @property
     def wing_structure(self) -> tuple[np.ndarray, np.ndarray]:
@@ -245,10 +255,11 @@ class RigidBladeModel:
         return tuple(i for i, d in enumerate(self.layout.dofs) if d.name in hub or d.kind in kinds)
 
     def with_operating_point(self, operating_point: OperatingPoint) -> "RigidBladeModel":
-        """The same system at another operating point (shares the precomputed data)."""
-        return RigidBladeModel(self.parameters, operating_point, vacuum=self.vacuum,
-                               wing_element_count=self.wing_element_count, aerodynamic_theory=self.aerodynamic_theory,
-                               _shared=self._shared)
+        """The same system at another operating point: a copy of this model with the operating point's parts
+        (``_apply_operating_point``) set again, everything else shared."""
+        model = copy.copy(self)
+        model._apply_operating_point(operating_point)
+        return model
 
     def with_parameters(self, parameters: SystemParameters) -> "RigidBladeModel":
         """The system with other parameters at the same operating point (a what-if change; same coordinates)."""
