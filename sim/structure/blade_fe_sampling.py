@@ -92,13 +92,18 @@ class CollectiveFamily:
 
     def at(self, collective: float) -> RotatingBeamModel:
         """The FE of the blade at ``collective`` (at 0.75 R) [rad]."""
+        return replace(self.sample, **dict(zip(_FAMILY_FIELDS, self.fields_at(collective, _FAMILY_FIELDS))))
+
+    def fields_at(self, collective: float, names: tuple[str, ...]) -> tuple[np.ndarray, ...]:
+        """The FE matrices and loads ``names`` (fields of ``RotatingBeamModel`` that follow the collective) at
+        ``collective`` [rad], read-only: the weighted sums of ``at`` for those fields only."""
         weights = _harmonic_basis(np.array([float(collective)]), self.harmonics)[0]
-        fields = {}
-        for name, coefficient in zip(_FAMILY_FIELDS, self.coefficients):
-            value = np.tensordot(weights, coefficient, axes=1)
+        values = []
+        for name in names:
+            value = np.tensordot(weights, self.coefficients[_FAMILY_FIELDS.index(name)], axes=1)
             value.flags.writeable = False
-            fields[name] = value
-        return replace(self.sample, **fields)
+            values.append(value)
+        return tuple(values)
 
 
 class BladeBeams:
@@ -115,9 +120,11 @@ class BladeBeams:
             family = CollectiveFamily.build(parameters, element_count, full)
             about_family = family if self.same_sections else CollectiveFamily.build(parameters, element_count, about)
             self._full, self._about = family.at, about_family.at
+            self._about_fields = about_family.fields_at
         else:
             self._full = functools.partial(_assembled, parameters, element_count, full)
             self._about = functools.partial(_assembled, parameters, element_count, about)
+            self._about_fields = functools.partial(_assembled_fields, self._about)
 
     @classmethod
     def assembled(cls, parameters: SystemParameters, element_count: int) -> "BladeBeams":
@@ -135,9 +142,18 @@ class BladeBeams:
     def about_mass_centre(self, collective: float) -> RotatingBeamModel:
         return self._about(collective)
 
+    def about_mass_centre_fields(self, collective: float, names: tuple[str, ...]) -> tuple[np.ndarray, ...]:
+        """Only the fields ``names`` of ``about_mass_centre(collective)`` (from a family: only their sums)."""
+        return self._about_fields(collective, names)
+
 
 def _assembled(parameters, element_count, section, collective):
     return blade_beam(parameters, collective, element_count, section)
+
+
+def _assembled_fields(assemble, collective, names):
+    beam = assemble(collective)
+    return tuple(getattr(beam, name) for name in names)
 
 
 def _harmonic_basis(collectives: np.ndarray, harmonics: int) -> np.ndarray:

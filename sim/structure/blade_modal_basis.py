@@ -25,6 +25,19 @@ from sim.structure.rotating_beam import (
 )
 
 _KINDS = (ModeKind.LAG, ModeKind.FLAP, ModeKind.TORSION)
+_PITCHED_FIELDS = ("elastic_stiffness", "propeller_moment_stiffness", "propeller_moment_load")
+"""The FE terms of the modal stiffness and load that follow the collective (``BladeModalBasis.stiffness_at``)."""
+
+
+def _quadratic_forms(shapes: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """phi_m^T A phi_m for every column m of ``shapes`` (DOFs, K)."""
+    return np.sum(shapes * (matrix @ shapes), axis=0)
+
+
+def _field_energies(beam: RotatingBeamModel, shapes: np.ndarray) -> np.ndarray:
+    """(K, 3) kinetic-energy measures phi_d^T M_dd phi_d of each mode in the lag, flap and torsion DOFs."""
+    return np.stack([_quadratic_forms(shapes[d], beam.mass[np.ix_(d, d)])
+                     for d in (beam.field_dofs(kind) for kind in _KINDS)], axis=1)
 
 
 def _foreshortening_matrices(beam: RotatingBeamModel, shapes: np.ndarray, edges: np.ndarray,
@@ -38,7 +51,9 @@ def _foreshortening_matrices(beam: RotatingBeamModel, shapes: np.ndarray, edges:
         sampled = sample_fields(beam, points.ravel())
         lag = (sampled["lag_slope"] @ shapes).reshape(points.shape + (-1,))
         flap = (sampled["flap_slope"] @ shapes).reshape(points.shape + (-1,))
-        return np.einsum("iq,iqk,iql->ikl", weights, lag, lag) + np.einsum("iq,iqk,iql->ikl", weights, flap, flap)
+        slopes = np.concatenate([lag, flap], axis=1)  # (parts, 2 Q, K)
+        weighted = slopes * np.concatenate([weights, weights], axis=1)[..., None]
+        return np.matmul(weighted.transpose(0, 2, 1), slopes)  # sum over the points of w (v'v'^T + w'w'^T)
 
     parts = integral(edges[:-1], edges[1:])
     cumulative = np.concatenate([np.zeros((1,) + parts.shape[1:]), np.cumsum(parts, axis=0)])
@@ -136,10 +151,7 @@ class BladeModalBasis:
         candidates = min(reduced_size, 4 * mode_count)
         values, vectors = eigh(beam.reduced(structural), beam.reduced(beam.mass), subset_by_index=(0, candidates - 1))
         shapes = beam.expand(vectors.T).T  # (dofs, candidates)
-        energies = np.stack([
-            np.einsum("im,ij,jm->m", shapes[d], beam.mass[np.ix_(d, d)], shapes[d])
-            for d in (beam.field_dofs(kind) for kind in _KINDS)
-        ], axis=1)
+        energies = _field_energies(beam, shapes)
         torsional = np.argmax(energies, axis=1) == _KINDS.index(ModeKind.TORSION)
         chosen = np.sort(np.concatenate([np.flatnonzero(~torsional)[: mode_count - torsion_mode_count],
                                          np.flatnonzero(torsional)[:torsion_mode_count]]))
@@ -169,13 +181,9 @@ class BladeModalBasis:
             shapes[beam.field_dofs(ModeKind.AXIAL)] = 0.0
             eigenvalues = None
         if eigenvalues is None:
-            eigenvalues = (np.einsum("im,ij,jm->m", shapes, structural, shapes)
-                           / np.einsum("im,ij,jm->m", shapes, beam.mass, shapes))
+            eigenvalues = _quadratic_forms(shapes, structural) / _quadratic_forms(shapes, beam.mass)
         values = eigenvalues
-        energies = np.stack([
-            np.einsum("im,ij,jm->m", shapes[d], beam.mass[np.ix_(d, d)], shapes[d])
-            for d in (beam.field_dofs(kind) for kind in _KINDS)
-        ], axis=1)
+        energies = _field_energies(beam, shapes)
         kinds = tuple(_KINDS[i] for i in np.argmax(energies, axis=1))
         # the residual's linear part: inertia about the mass centre
         remainder = beam if beams.same_sections else beams.about_mass_centre(collective)
@@ -188,13 +196,16 @@ class BladeModalBasis:
         point_shapes = np.zeros((point_radius.size, 3, mode_count))  # Phi_k at the mass points, blade frame
         point_shapes[:, 1] = points["lag"] @ shapes
         point_shapes[:, 2] = points["flap"] @ shapes
-        products = np.einsum("p,pik,pjl->klij", point_mass, point_shapes, point_shapes)
+        by_mode = point_shapes.transpose(0, 2, 1).reshape(point_radius.size, 3 * mode_count)  # column 3 k + i
+        products = ((by_mode.T * point_mass) @ by_mode).reshape(mode_count, 3, mode_count, 3).transpose(0, 2, 1, 3)
         foreshortening = _foreshortening_matrices(beam, shapes, quadrature.edges, point_radius)
         structure, loads = [], []
         for shift in (0.0, 0.25 * math.pi, 0.5 * math.pi):
-            pitched = remainder if shift == 0.0 else beams.about_mass_centre(collective + shift)
-            structure.append(shapes.T @ (pitched.elastic_stiffness + pitched.propeller_moment_stiffness) @ shapes)
-            loads.append(shapes.T @ pitched.propeller_moment_load)
+            elastic, propeller, propeller_load = (
+                (remainder.elastic_stiffness, remainder.propeller_moment_stiffness, remainder.propeller_moment_load)
+                if shift == 0.0 else beams.about_mass_centre_fields(collective + shift, _PITCHED_FIELDS))
+            structure.append(shapes.T @ (elastic + propeller) @ shapes)
+            loads.append(shapes.T @ propeller_load)
 
         def decomposition(values):  # (A, D_cos, D_sin) of A + D_cos cos 2 dtheta + D_sin sin 2 dtheta
             mean = 0.5 * (values[0] + values[2])
@@ -236,10 +247,12 @@ class ForeshorteningIntegrals:
 
     @classmethod
     def of(cls, point_mass, point_radius, foreshortening, point_shapes) -> "ForeshorteningIntegrals":
-        k = foreshortening.shape[1]
+        points, k = foreshortening.shape[:2]
+        flat = foreshortening.reshape(points, k * k)  # column k K + l
+        weighted = flat * point_mass[:, None]
         return cls(
             np.einsum("p,pkl->kl", point_mass, foreshortening),
             np.einsum("p,p,pkl->kl", point_mass, point_radius, foreshortening),
-            np.einsum("p,pkl,pij->klij", point_mass, foreshortening, point_shapes).reshape(k * k, 3 * k),
-            np.einsum("p,pkl,prs->klrs", point_mass, foreshortening, foreshortening).reshape(k * k, k * k),
+            weighted.T @ point_shapes.reshape(points, 3 * k),
+            weighted.T @ flat,
         )
