@@ -11,7 +11,11 @@ converged step satisfies:
   march keeps one S = M + γ′h C + β′h² K per azimuth step of the revolution (``periodic_steps``), evaluated exactly
   (automatic derivatives) where a step first needs it, and starts each step with the matrix of its own azimuth while
   the predicted state is within ``reuse_distance`` of the state it was evaluated at (translations in units of the
-  rotor radius, angles in rad, rates per Ω). The Python stepper instead starts each step with the previous step's
+  rotor radius, angles in rad, rates per Ω). Where the rotor has N blade passages per revolution
+  (``passage_symmetry`` S, a signed permutation with R(t + T/N, S q, S q̇, S q̈) = S R(t, q, q̇, q̈),
+  ``sim.system.dofs.blade_passage_symmetry``), the matrix kept one passage earlier serves too: at the state S q_k it
+  is exactly S S_k Sᵀ (the Jacobians of an equivariant residual), so a revolution evaluates about 1/N of its
+  matrices. The Python stepper instead starts each step with the previous step's
   matrix, 2π/P away in azimuth, and on the rigid baseline re-evaluates it in nearly every step after four residual
   evaluations (measured: 5.6 Newton iterations per step at 64 steps per revolution; here 2-3). S is re-evaluated at
   the current iterate when the contraction of two successive corrections exceeds ``refresh_contraction``, as there;
@@ -57,6 +61,9 @@ class CompiledProblem:
     periodic_steps: P, the steps of one revolution (the azimuth period of the equations).
     displacement_scale, velocity_scale: (n,) the sizes of the reuse distance (rotor radius or 1 rad; times Ω).
     reuse_distance: the largest scaled distance at which an azimuth's kept matrix starts a step.
+    passage_symmetry: S (n, n), the signed permutation of one of ``passages`` blade passages per revolution
+        (module docstring), or None: only the matrix kept for the step's own azimuth is reused.
+    passages: N, the blade passages per revolution (P a multiple of N).
     tangent_reuse: the counters the march adds to.
     """
 
@@ -67,7 +74,28 @@ class CompiledProblem:
     displacement_scale: np.ndarray
     velocity_scale: np.ndarray
     reuse_distance: float
+    passage_symmetry: np.ndarray | None = None
+    passages: int = 1
     tangent_reuse: TangentReuse = field(default_factory=TangentReuse)
+
+    def passage_map(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """(permutation, signs, steps of one passage): (S q)_j = signs_j q_permutation_j; steps 0 without a symmetry."""
+        n = len(self.displacement_scale)
+        if self.passage_symmetry is None:
+            return np.arange(n), np.ones(n), 0
+        symmetry = np.asarray(self.passage_symmetry, dtype=float)
+        permutation = np.argmax(np.abs(symmetry), axis=1)
+        signs = symmetry[np.arange(n), permutation]
+        rebuilt = np.zeros((n, n))
+        rebuilt[np.arange(n), permutation] = signs
+        if (symmetry.shape != (n, n) or not np.array_equal(rebuilt, symmetry) or not np.all(np.abs(signs) == 1.0)
+                or sorted(permutation) != list(range(n))):
+            raise SimulationError("passage_symmetry must be a signed permutation of the coordinates (one +-1 in each "
+                                  "row and column): sim.system.dofs.blade_passage_symmetry gives it")
+        if self.passages < 2 or self.periodic_steps % self.passages:
+            raise SimulationError(f"{self.periodic_steps} steps per revolution do not divide into {self.passages} "
+                                  "blade passages: give a multiple of the blade count, or no passage_symmetry")
+        return permutation, signs, self.periodic_steps // self.passages
 
 
 @dataclass(frozen=True)
@@ -84,11 +112,15 @@ class CompiledGeneralizedAlpha:
         if int(self.problem.periodic_steps) != self.problem.periodic_steps or self.problem.periodic_steps < 1:
             raise SimulationError(f"periodic_steps is {self.problem.periodic_steps!r}: give the steps of one "
                                   "revolution, an integer >= 1")
+        self.problem.passage_map()  # a symmetry that is not a signed permutation of whole passages fails here
 
     @property
     def description(self) -> str:
+        passages = (f", carried over the {self.problem.passages} blade passages"
+                    if self.problem.passage_symmetry is not None else "")
         return (f"{self.scheme.description}; marched compiled (XLA) in chunks of {self.chunk_steps} steps, one exact "
-                f"iteration matrix per azimuth step ({self.problem.periodic_steps} per revolution), no line search")
+                f"iteration matrix per azimuth step ({self.problem.periodic_steps} per revolution{passages}), no line "
+                "search")
 
     def start(self, system: SecondOrderSystem, initial_time: float, initial_displacement: np.ndarray,
               initial_velocity: np.ndarray, step: float, tally: WorkTally) -> CompiledGeneralizedAlphaStepper:
@@ -126,9 +158,12 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
                       relative_tolerance=options.relative_tolerance, absolute_tolerance=options.absolute_tolerance,
                       max_iterations=options.max_iterations, refresh_contraction=options.refresh_contraction,
                       reuse_distance=float(problem.reuse_distance))
+        permutation, signs, passage_steps = problem.passage_map()
+        values.update(periodic_steps=int(problem.periodic_steps), passage_steps=passage_steps)
         self._constants = np.array([float(values[name]) for name in _CONSTANT_NAMES])
         self._scales = np.stack([np.asarray(problem.displacement_scale, dtype=float),
-                                 np.asarray(problem.velocity_scale, dtype=float)])
+                                 np.asarray(problem.velocity_scale, dtype=float), signs])
+        self._passage_permutation = permutation.astype(np.int64)
         self._forcing_direction = np.zeros(n)
         if problem.forcing_coordinate is not None:
             self._forcing_direction[problem.forcing_coordinate] = 1.0
@@ -169,7 +204,7 @@ class CompiledGeneralizedAlphaStepper(GeneralizedAlphaStepper):
         carry = tuple(np.asarray(a, dtype=float) for a in (displacement, velocity, acceleration, pseudo_acceleration,
                                                           previous_acceleration)) + self._kept
         outputs = self._program(self._problem.evaluation.packed.vector, self._constants, self._scales,
-                                self._forcing_direction, carry, times, forces, phases)
+                                self._passage_permutation, self._forcing_direction, carry, times, forces, phases)
         end_carry, (q, qd, qdd, pseudo, iterations, evaluations, tangents, failed, increment, residual) = outputs
         self._kept = tuple(end_carry[5:])
         q, qd, qdd, pseudo = (np.asarray(a) for a in (q, qd, qdd, pseudo))
@@ -200,17 +235,19 @@ def _phase_capacity(periodic_steps: int) -> int:
 
 _CONSTANT_NAMES = ("alpha_m", "alpha_f", "beta", "gamma", "step", "displacement_coefficient", "velocity_coefficient",
                    "new_acceleration_weight", "relative_tolerance", "absolute_tolerance", "max_iterations",
-                   "refresh_contraction", "reuse_distance")
-"""The scheme's numbers, passed to the chunk program at run time (one program serves every step size, tolerance
-and forcing): compiling the elastic residual with its Jacobians in a loop takes tens of seconds."""
+                   "refresh_contraction", "reuse_distance", "periodic_steps", "passage_steps")
+"""The scheme's numbers, passed to the chunk program at run time (one program serves every step size, tolerance,
+forcing and blade-passage symmetry): compiling the elastic residual with its Jacobians in a loop takes tens of
+seconds."""
 
 
 @functools.lru_cache(maxsize=None)
 def _chunk_program(residual, structure, layout, data_classes: tuple, reverse_mode: bool, dimension: int,
                    periodic_steps: int, chunk_steps: int):
-    """The compiled march of ``chunk_steps`` steps: (data vector, constants, scales (2, n), forcing direction (n,),
-    carry, times, forces, phases) -> (carry, per-step outputs), built once per process and residual, structure, data
-    layout and shape; its traced form and XLA code are kept on disk (``sim.system.compiled_residual``)."""
+    """The compiled march of ``chunk_steps`` steps: (data vector, constants, scales (3, n: the reuse distance's sizes
+    and the passage signs), passage permutation (n,), forcing direction (n,), carry, times, forces, phases) ->
+    (carry, per-step outputs), built once per process and residual, structure, data layout and shape; its traced form
+    and XLA code are kept on disk (``sim.system.compiled_residual``)."""
     import jax
     import jax.numpy as jnp
 
@@ -218,13 +255,18 @@ def _chunk_program(residual, structure, layout, data_classes: tuple, reverse_mod
 
     differentiate = jax.jacrev if reverse_mode else jax.jacfwd
 
-    def chunk(vector, constants, scales, forcing_direction, carry, times, forces, phases):
+    def chunk(vector, constants, scales, passage_permutation, forcing_direction, carry, times, forces, phases):
         data = unpacked_data(layout, vector)
         (alpha_m, alpha_f, beta, gamma, step, coefficient_q, coefficient_v, new_acceleration_weight,
-         relative_tolerance, absolute_tolerance, max_iterations, refresh_contraction, reuse_distance) = (
-            constants[k] for k in range(len(_CONSTANT_NAMES)))
+         relative_tolerance, absolute_tolerance, max_iterations, refresh_contraction, reuse_distance, periodic_steps,
+         passage_steps) = (constants[k] for k in range(len(_CONSTANT_NAMES)))
         max_iterations = max_iterations.astype(jnp.int32)
-        scale_q, scale_v = scales[0], scales[1]
+        periodic_steps, passage_steps = periodic_steps.astype(jnp.int64), passage_steps.astype(jnp.int64)
+        scale_q, scale_v, passage_signs = scales[0], scales[1], scales[2]
+        sign_products = passage_signs[:, None] * passage_signs[None, :]
+
+        def permuted(matrix):
+            return matrix[passage_permutation][:, passage_permutation]
 
         def equations(time, q, qd, qdd, force):
             return residual(structure, data, time[None], q[None], qd[None], qdd[None])[0] - force * forcing_direction
@@ -252,12 +294,22 @@ def _chunk_program(residual, structure, layout, data_classes: tuple, reverse_mod
             base_qd = qd + step * ((1.0 - gamma) * pseudo + gamma * known_pseudo)
             unknown = 2.0 * qdd - previous_qdd
             trial_q, trial_qd = base_q + coefficient_q * unknown, base_qd + coefficient_v * unknown
-            distance = jnp.maximum(jnp.max(jnp.abs(trial_q - kept_q[phase]) / scale_q),
-                                   jnp.max(jnp.abs(trial_qd - kept_qd[phase]) / scale_v))
-            reuse = kept_valid[phase] & (distance < reuse_distance)
+            def distance(kept_displacement, kept_velocity):
+                return jnp.maximum(jnp.max(jnp.abs(trial_q - kept_displacement) / scale_q),
+                                   jnp.max(jnp.abs(trial_qd - kept_velocity) / scale_v))
+
+            own = kept_valid[phase] & (distance(kept_q[phase], kept_qd[phase]) < reuse_distance)
+            # the matrix kept one blade passage earlier, carried to this azimuth: exact at the state S q_k
+            source = jnp.mod(phase - passage_steps, periodic_steps)
+            image = ((passage_steps > 0) & kept_valid[source]
+                     & (distance(passage_signs * kept_q[source][passage_permutation],
+                                 passage_signs * kept_qd[source][passage_permutation]) < reuse_distance))
+            reuse = own | image
             inverse, absolute = jax.lax.cond(
-                reuse, lambda: (kept_inverse[phase], kept_absolute[phase]),
-                lambda: iteration_matrix(time, trial_q, trial_qd, unknown))
+                own, lambda: (kept_inverse[phase], kept_absolute[phase]),
+                lambda: jax.lax.cond(image, lambda: (sign_products * permuted(kept_inverse[source]),
+                                                     permuted(kept_absolute[source])),  # S S_k^-1 S^T, |S S_k S^T|
+                                     lambda: iteration_matrix(time, trial_q, trial_qd, unknown)))
             value = equations(time, trial_q, trial_qd, unknown, force)
 
             # Newton state: iterations, iterations left, x, R(x), S⁻¹, |S|, fresh, previous increment, done, failed,
@@ -311,7 +363,7 @@ def _chunk_program(residual, structure, layout, data_classes: tuple, reverse_mod
     vector_shape = jax.ShapeDtypeStruct((sum(math.prod(shape) for shape in layout[1]),), jnp.float64)
     state = jax.ShapeDtypeStruct((n,), jnp.float64)
     arguments = (vector_shape, jax.ShapeDtypeStruct((len(_CONSTANT_NAMES),), jnp.float64),
-                 jax.ShapeDtypeStruct((2, n), jnp.float64), state,
+                 jax.ShapeDtypeStruct((3, n), jnp.float64), jax.ShapeDtypeStruct((n,), jnp.int64), state,
                  (state,) * 5 + (jax.ShapeDtypeStruct((periods, n, n), jnp.float64),) * 2
                  + (jax.ShapeDtypeStruct((periods, n), jnp.float64),) * 2
                  + (jax.ShapeDtypeStruct((periods,), jnp.bool_),),

@@ -457,10 +457,13 @@ def simulate(
         solver = GeneralizedAlpha(spectral_radius_at_infinity=settings.spectral_radius_at_infinity)
         if compiled:
             scale = reuse_scales(trim.model)
+            # the kept matrices serve the following blade passages too where the revolution's steps divide into them
+            passages = trim.model.blade_count if settings.steps_per_revolution % trim.model.blade_count == 0 else 1
             problem = CompiledProblem(
                 evaluation=system.model_at(0.0).evaluation, forcing_coordinate=forcing_dof, forcing=forcing,
                 periodic_steps=settings.steps_per_revolution, displacement_scale=scale, velocity_scale=scale * omega,
-                reuse_distance=_ScheduledSystem.JACOBIAN_REUSE_DISTANCE)
+                reuse_distance=_ScheduledSystem.JACOBIAN_REUSE_DISTANCE,
+                passage_symmetry=trim.model.blade_passage_symmetry() if passages > 1 else None, passages=passages)
             tangent_reuse = problem.tangent_reuse
             solver = CompiledGeneralizedAlpha(solver, problem)
     if settings.compiled_march and not compiled:

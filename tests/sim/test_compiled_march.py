@@ -69,8 +69,10 @@ def test_the_elastic_model_marched_compiled_follows_the_python_stepper(rigid):
                                          getattr(stepper, name)[0]) < NEWTON_AGREEMENT, name
 
 
-def _direct_marches(model, newton: NewtonOptions, steps: int = 3 * STEPS_PER_REVOLUTION, forcing=None):
-    """The compiled and the Python march of the trimmed model from a 2 cm wing-tip and 0.01 rad teeter offset."""
+def _direct_marches(model, newton: NewtonOptions, steps: int = 3 * STEPS_PER_REVOLUTION, forcing=None,
+                    passage_symmetry: bool = False, problems: list | None = None):
+    """The compiled march of the trimmed model from a 2 cm wing-tip and 0.01 rad teeter offset (with the kept
+    matrices carried over the blade passages where ``passage_symmetry``; the problem appended to ``problems``)."""
     trim = trim_windmill(model, 1.0)
     omega = model.parameters.rotor.rotational_speed
     step = 2.0 * math.pi / omega / STEPS_PER_REVOLUTION
@@ -80,7 +82,11 @@ def _direct_marches(model, newton: NewtonOptions, steps: int = 3 * STEPS_PER_REV
     scale = reuse_scales(trim.model)
     problem = CompiledProblem(trim.model.evaluation, None if forcing is None else 0,
                               (lambda time: 0.0) if forcing is None else forcing, STEPS_PER_REVOLUTION, scale,
-                              scale * omega, 0.05)
+                              scale * omega, 0.05,
+                              passage_symmetry=trim.model.blade_passage_symmetry() if passage_symmetry else None,
+                              passages=trim.model.blade_count if passage_symmetry else 1)
+    if problems is not None:
+        problems.append(problem)
     compiled = march(trim.model, initial_time=0.0, initial_displacement=start,
                      initial_velocity=np.zeros(model.dimension), step=step, step_count=steps,
                      solver=CompiledGeneralizedAlpha(GeneralizedAlpha(0.9, newton=newton), problem))
@@ -97,6 +103,61 @@ def test_a_loose_newton_tolerance_in_the_compiled_march_shows_in_the_comparison(
                     solver=GeneralizedAlpha(0.9))
     assert difference_over_response(tight.displacement, stepper.displacement, start) < NEWTON_AGREEMENT
     assert difference_over_response(loose.displacement, stepper.displacement, start) > NEWTON_AGREEMENT
+
+
+def test_the_jacobians_one_blade_passage_later_are_the_kept_ones_carried_by_the_symmetry(rigid):
+    """What carrying a kept matrix to the next blade passage rests on: the residual is equivariant,
+    R(t + T/N, S q, S qdot, S qddot) = S R(t, q, qdot, qddot) (S the signed permutation of one passage), so its exact
+    Jacobians at the carried state are S K S^T, S C S^T, S M S^T: at random states of the two-bladed teetering rotor
+    (rigid and elastic blades) and of a three-bladed gimballed one (N = 3)."""
+    gimballed = load_config(overrides={"rotor": {"blade_count": 3, "hub": "gimballed",
+                                                 "gimbal_frequency_per_rev": 1.3}}).parameters
+    generator = np.random.default_rng(11)
+    for model in (rigid, build_model(load_config().parameters, "elastic"), build_model(gimballed, "rigid")):
+        symmetry = model.blade_passage_symmetry()
+        omega = model.parameters.rotor.rotational_speed
+        passage = 2.0 * math.pi / omega / model.blade_count
+        size = reuse_scales(model) * 0.02
+        for time in (0.013, 0.071):
+            q = size * generator.standard_normal(model.dimension)
+            qd = omega * size * generator.standard_normal(model.dimension)
+            qdd = omega**2 * size * generator.standard_normal(model.dimension)
+            here = model.jacobians(time, q, qd, qdd)
+            later = model.jacobians(time + passage, symmetry @ q, symmetry @ qd, symmetry @ qdd)
+            for name, first, second in zip(("K", "C", "M"), here, later):
+                np.testing.assert_allclose(second, symmetry @ first @ symmetry.T, rtol=0.0,
+                                           atol=1e-11 * np.max(np.abs(first)),
+                                           err_msg=f"{model.name}, {model.blade_count} blades, {name}")
+            # the state itself, not carried, has other Jacobians there: the comparison can fail
+            uncarried = model.jacobians(time + passage, q, qd, qdd)[0]
+            assert np.max(np.abs(uncarried - symmetry @ here[0] @ symmetry.T)) > 1e-6 * np.max(np.abs(here[0]))
+
+
+def test_the_kept_matrices_serve_the_next_blade_passage(rigid):
+    """Near the trim every azimuth step of the first revolution evaluates its iteration matrix (P of them); with the
+    two-bladed rotor's passage symmetry the second half-revolution takes the first half's, carried by S (P / 2). Over
+    three revolutions the trajectory is the same to the Newton tolerance."""
+    problems = []
+    for symmetry in (False, True):
+        _direct_marches(rigid, NewtonOptions(), steps=STEPS_PER_REVOLUTION, passage_symmetry=symmetry,
+                        problems=problems)
+    assert problems[0].tangent_reuse.computed == STEPS_PER_REVOLUTION
+    assert problems[1].tangent_reuse.computed == STEPS_PER_REVOLUTION // 2
+    own, start, _, _ = _direct_marches(rigid, NewtonOptions())
+    carried, _, _, _ = _direct_marches(rigid, NewtonOptions(), passage_symmetry=True)
+    assert "blade passages" in carried.solver and "blade passages" not in own.solver
+    assert difference_over_response(carried.displacement, own.displacement, start) < NEWTON_AGREEMENT
+
+
+def test_a_passage_symmetry_that_is_no_signed_permutation_of_whole_passages_is_refused(rigid):
+    trim = trim_windmill(rigid, 1.0)
+    scale = reuse_scales(trim.model)
+    symmetry = trim.model.blade_passage_symmetry()
+    for wrong, passages, message in ((0.5 * symmetry, 2, "signed permutation"), (symmetry, 3, "do not divide")):
+        problem = CompiledProblem(trim.model.evaluation, None, lambda time: 0.0, STEPS_PER_REVOLUTION, scale,
+                                  scale, 0.05, passage_symmetry=wrong, passages=passages)
+        with pytest.raises(SimulationError, match=message):
+            CompiledGeneralizedAlpha(GeneralizedAlpha(0.9), problem)
 
 
 def test_the_compiled_march_gives_the_same_numbers_twice(rigid):
