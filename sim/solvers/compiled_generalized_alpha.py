@@ -45,7 +45,7 @@ from sim.solvers.time_integration import SecondOrderSystem, StepFailure, StopRea
 
 class TangentReuse:
     """How often a compiled march evaluated an iteration matrix's Jacobians and how often it took one kept for the
-    step's azimuth (mutable: the march adds to it)."""
+    step's azimuth or carried from the same azimuth of the previous blade passage (mutable: the march adds to it)."""
 
     def __init__(self) -> None:
         self.computed = 0
