@@ -357,9 +357,11 @@ class ElasticBladeModel:
                                     _shared.aerodynamics, speed, self.vacuum)
         stiffness, damping, mass, load = linear
         modal_damping = np.diag(2.0 * self.blade_damping_ratio * basis.frequency)
+        modal_stiffness = basis.stiffness_at(operating_point.collective)
+        modal_load = basis.load_at(operating_point.collective)
         for block in _shared.mode_indices:
-            stiffness[np.ix_(block, block)] = basis.stiffness_at(operating_point.collective)
-            load[block] = basis.load_at(operating_point.collective)
+            stiffness[np.ix_(block, block)] = modal_stiffness
+            load[block] = modal_load
             damping[np.ix_(block, block)] = modal_damping
             mass[np.ix_(block, block)] = basis.torsion_mass
         self.linear_stiffness = stiffness
